@@ -3,7 +3,8 @@
  * lib/stats/montecarlo.h), on one thread and on all online CPUs:
  * korail21_stops_per_s* with friction alone sampled (one shared stop plan,
  * the figures of the friction-only Monte Carlo), korail21_full_stops_per_s*
- * with every source (the defaults: a stop plan per stop). Each figure is
+ * with every source (the defaults: the stop plan rebuilt in place for every
+ * stop, bc_stop_plan_update). Each figure is
  * measured over at least one second of batches. Output lines:
  * `NAME: VALUE`. */
 #include <stdio.h>

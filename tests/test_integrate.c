@@ -473,6 +473,64 @@ static void rebound_plan_equals_a_new_plan(void **state)
     }
 }
 
+/* bc_stop_plan_update: a plan rebuilt in place for a train whose every
+ * vehicle has other cylinder data (dead time, build-up rate, pressure, as
+ * a Monte Carlo stop draws them) and brake_delay / pressure_shortfall
+ * terms gives exactly the stops of a new plan for it, and the grouped
+ * kernel on the updated plan (tabulated exponentials, held from the
+ * settle step) matches the per-vehicle kernel (exact pressure at every
+ * step) within the 1e-9 of expect_same_stop: far inside the integration
+ * tolerance of 1e-3 between 10 ms and 1 ms steps
+ * (stop_distance_converges_in_dt). */
+static void updated_plan_equals_a_new_plan(void **state)
+{
+    (void)state;
+    bc_train *trains[2] = {railcar(), freight(20)};
+    for (int k = 0; k < 2; k++) {
+        bc_train *t = trains[k];
+        bc_stop_config c = config(t, 0.01);
+        bc_stop_plan *p;
+        assert_int_equal(bc_stop_plan_create(t, &c, &p), 0);
+        bc_train *u = malloc(sizeof *u);
+        assert_non_null(u);
+        for (int round = 0; round < 3; round++) {
+            memcpy(u, t, sizeof *u);
+            for (int i = 0; i < u->n_vehicles; i++) {
+                bc_cylinder *cy = &u->vehicles[i].cylinder[c.mode];
+                const double f = 1.0 + 0.05 * (double)((i * 7 + round * 3) % 5 - 2);
+                cy->p_max_bar *= f;
+                cy->delay_s *= 2.0 - f;
+                cy->delta_per_s /= f;
+                cy->t_start_s *= f;
+                cy->stage1_s *= f;
+            }
+            u->effects.delay_extra_s = 0.1 * round;
+            u->effects.delay_stretch = 0.2 * round;
+            u->effects.pressure_loss = 0.05 * round;
+            assert_int_equal(bc_train_finish(u), 0);
+            assert_int_equal(bc_stop_plan_update(p, u), 0);
+            bc_stop_plan *q;
+            assert_int_equal(bc_stop_plan_create(u, &c, &q), 0);
+            for (double v0 = 5.0; v0 < 40.0; v0 += 7.0) {
+                bc_stop_result a, b;
+                assert_int_equal(bc_stop_plan_run(p, v0, NULL, NULL, &a), 0);
+                assert_int_equal(bc_stop_plan_run(q, v0, NULL, NULL, &b), 0);
+                assert_true(a.stop_distance_m == b.stop_distance_m);
+                assert_true(a.stop_time_s == b.stop_time_s);
+                assert_true(a.t_e_s == b.t_e_s);
+                expect_same_stop(p, v0);
+            }
+            bc_stop_plan_destroy(q);
+        }
+        /* a configuration the train cannot have is refused */
+        u->n_vehicles = 0;
+        assert_int_equal(bc_stop_plan_update(p, u), -EINVAL);
+        bc_stop_plan_destroy(p);
+        free(u);
+        free(t);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -487,6 +545,7 @@ int main(void)
         cmocka_unit_test(service_demand_and_pipe_delay_shape_the_cylinders),
         cmocka_unit_test(scales_multiply_the_brake_force),
         cmocka_unit_test(rebound_plan_equals_a_new_plan),
+        cmocka_unit_test(updated_plan_equals_a_new_plan),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -34,7 +34,7 @@
 #include "physics/units.h"
 
 /* Pressures closer than this to their final value count as settled. */
-#define SETTLE_REL 1e-13
+#define SETTLE_REL 1e-9
 
 typedef struct group {
     int law; /* index into train->friction */
@@ -51,7 +51,8 @@ struct bc_stop_plan {
     int n_steps; /* H is tabulated for j < n_steps, constant after */
     int n_groups;
     group groups[BC_TRAIN_MAX_FRICTION_LAWS];
-    double *h; /* [n_groups][n_steps] */
+    double *h;    /* [n_groups][n_steps], then the tabulation's scratch rows */
+    size_t h_cap; /* doubles allocated at h */
     double mass_kg, eq_mass_kg;
     double const_force_n; /* gradient + curve */
     bc_davis davis;
@@ -187,21 +188,119 @@ static void bind_masses(bc_stop_plan *p, const bc_train *t)
     p->davis = bc_train_davis(t);
 }
 
-int bc_stop_plan_create(const bc_train *t, const bc_stop_config *cfg, bc_stop_plan **ret)
+/* Step from which vehicle v's cylinder pressure counts as settled (held):
+ * the first step at or after its settle time, at most n. */
+static int vehicle_settle_step(const bc_stop_plan *p, const bc_vehicle *v, int n)
 {
-    int rc = check_config(t, cfg);
-    if (rc < 0)
-        return rc;
-    bc_stop_plan *p = calloc(1, sizeof *p);
-    if (!p)
-        return -ENOMEM;
-    p->cfg = *cfg;
+    double s = vehicle_settle_s(p->train, v, p->cfg.mode, p->x) / p->cfg.dt_s;
+    return s + 1.0 < (double)n ? (int)ceil(s) + 1 : n;
+}
+
+/* Exponential build-up without a pressure factor (mu independent of p):
+ * H_k(t_j) = G (p_max' (1 - E_j) - p0)+ with E_j = exp(beta - alpha j), the
+ * exponential's time t_j - t0 - delay through the brake_delay terms (linear
+ * in j), evaluated as a geometric sequence in blocks of 8 (one multiplication
+ * per step and no dependency chain between the steps of a block). Adds
+ * H_k(t_j) to h[j] for j < n_end; returns H_k at step n_end - 1 (the largest:
+ * the pressure only rises). */
+static double tabulate_exponential(const bc_stop_plan *p, const bc_vehicle *v, double *h, int n_end)
+{
+    const bc_cylinder *c = &v->cylinder[p->cfg.mode];
+    const double dt = p->cfg.dt_s;
+    const double st = 1.0 + p->fx.delay_stretch;
+    const double t0 = vehicle_arrival_s(p->train, v) + p->fx.delay_extra_s;
+    const double d = bc_cylinder_delay_at_s(c, v->position_m);
+    const double delta = bc_cylinder_delta_at_per_s(c, v->position_m);
+    /* the pressure is 0 up to tau = (j dt - t0) / st <= max(0, d) */
+    const double t_on = t0 + st * fmax(d, 0.0);
+    int j = (int)floor(t_on / dt) + 1;
+    if (j < 0)
+        j = 0;
+    while (j > 0 && ((double)(j - 1) * dt - t0) / st > fmax(d, 0.0))
+        j--;
+    while (j < n_end && !(((double)j * dt - t0) / st > fmax(d, 0.0)))
+        j++;
+    if (j >= n_end || !(p->x > 0.0))
+        return 0.0;
+    const double g = p->cfg.scale_brake_gain * v->gain_n_per_bar;
+    const double pm = c->p_max_bar * p->x * (1.0 - p->fx.pressure_loss);
+    const double c1 = g * (pm - v->approach_bar), c2 = g * pm;
+    const double alpha = delta * dt / st;
+    double e = exp(-delta * (((double)j * dt - t0) / st - d));
+    double r[8];
+    r[0] = 1.0;
+    const double r1 = exp(-alpha);
+    for (int i = 1; i < 8; i++)
+        r[i] = r[i - 1] * r1;
+    const double r8 = r[7] * r1;
+    for (; j + 8 <= n_end; j += 8, e *= r8) {
+        const double ce = c2 * e;
+        double *hj = h + j;
+        if (c1 - ce >= 0.0) {
+            /* the block's first step is its smallest: no clamping (written
+             * out so that the compiler keeps the steps independent) */
+            hj[0] += c1 - ce;
+            hj[1] += c1 - ce * r[1];
+            hj[2] += c1 - ce * r[2];
+            hj[3] += c1 - ce * r[3];
+            hj[4] += c1 - ce * r[4];
+            hj[5] += c1 - ce * r[5];
+            hj[6] += c1 - ce * r[6];
+            hj[7] += c1 - ce * r[7];
+            continue;
+        }
+        for (int i = 0; i < 8; i++) {
+            const double hk = c1 - ce * r[i];
+            hj[i] += hk > 0.0 ? hk : 0.0;
+        }
+    }
+    for (int i = 0; j < n_end; j++, i++) {
+        const double hk = c1 - c2 * (e * r[i]);
+        h[j] += hk > 0.0 ? hk : 0.0;
+    }
+    const double last = c1 - c2 * exp(-delta * (((double)(n_end - 1) * dt - t0) / st - d));
+    return last > 0.0 ? last : 0.0;
+}
+
+/* Tabulate vehicle v into its group's row h (n_steps long): H_k(t_j) up to
+ * the vehicle's settle step *ret_from, whose value *ret_held it keeps after
+ * it (added by the caller). Returns max_j H_k. */
+static double tabulate_vehicle(const bc_stop_plan *p, const bc_vehicle *v, double *h, int *ret_from,
+                               double *ret_held)
+{
+    const int n_end = vehicle_settle_step(p, v, p->n_steps);
+    const bc_friction_law *law = &p->train->friction[v->friction_law];
+    double last = 0.0, max = 0.0;
+    if (v->cylinder[p->cfg.mode].model == BC_CYLINDER_EXPONENTIAL &&
+        law->kind != BC_FRICTION_CAST_IRON) {
+        last = max = tabulate_exponential(p, v, h, n_end);
+    } else {
+        for (int j = 0; j < n_end; j++) {
+            last = vehicle_h_n(p, v, (double)j * p->cfg.dt_s, NULL);
+            h[j] += last;
+            max = fmax(max, last);
+        }
+    }
+    *ret_from = n_end;
+    *ret_held = last;
+    return max;
+}
+
+/* (Re)compute the plan's pressure tables for train t with p->cfg:
+ * groups, H per group and step, response times. Reuses p->h when large
+ * enough. 0 or -ENOMEM. */
+static int tabulate(bc_stop_plan *p, const bc_train *t)
+{
+    const bc_stop_config *cfg = &p->cfg;
     p->x =
         bc_pipe_cylinder_fraction(&t->pipe, bc_pipe_target_bar(&t->pipe, cfg->mode, cfg->demand));
     bind_masses(p, t);
     p->first_braked = -1;
     p->last_braked = -1;
-
+    p->n_groups = 0;
+    memset(p->groups, 0, sizeof p->groups);
+    memset(p->h_max_n, 0, sizeof p->h_max_n);
+    int all_unit_pf = 1; /* no law's friction depends on the pressure */
     double settle_s = 0.0;
     for (int k = 0; k < t->n_vehicles; k++) {
         const bc_vehicle *v = &t->vehicles[k];
@@ -211,6 +310,7 @@ int bc_stop_plan_create(const bc_train *t, const bc_stop_config *cfg, bc_stop_pl
             p->first_braked = k;
         p->last_braked = k;
         settle_s = fmax(settle_s, vehicle_settle_s(t, v, cfg->mode, p->x));
+        all_unit_pf &= t->friction[v->friction_law].kind != BC_FRICTION_CAST_IRON;
         int g = find_group(p, v->friction_law);
         if (g < 0) {
             g = p->n_groups++;
@@ -222,37 +322,102 @@ int bc_stop_plan_create(const bc_train *t, const bc_stop_config *cfg, bc_stop_pl
     }
     double horizon_s = fmin(settle_s, cfg->t_max_s) + cfg->dt_s;
     p->n_steps = (int)ceil(horizon_s / cfg->dt_s) + 1;
-    size_t n_h = (size_t)(p->n_groups > 0 ? p->n_groups : 1) * (size_t)p->n_steps;
-    p->h = calloc(n_h, sizeof *p->h);
-    double *build_up = calloc((size_t)p->n_steps, sizeof *build_up);
-    if (!p->h || !build_up) {
-        free(build_up);
-        bc_stop_plan_destroy(p);
-        return -ENOMEM;
+    const int ng = p->n_groups > 0 ? p->n_groups : 1;
+    /* rows: the groups' H, then the summed build-up */
+    const size_t n = (size_t)p->n_steps;
+    size_t need = (size_t)(ng + 1) * n;
+    if (need > p->h_cap) {
+        double *h = realloc(p->h, need * sizeof *h);
+        if (!h)
+            return -ENOMEM;
+        p->h = h;
+        p->h_cap = need;
     }
-    for (int k = 0; k < t->n_vehicles; k++) {
-        const bc_vehicle *v = &t->vehicles[k];
-        if (!v->braked)
-            continue;
-        group *gr = &p->groups[find_group(p, v->friction_law)];
-        double *h = p->h + (size_t)(gr - p->groups) * (size_t)p->n_steps;
-        double w_n = v->mass_kg * BC_G_MPS2 * v->braked_weight_fraction;
-        for (int j = 0; j < p->n_steps; j++) {
-            double p_bar;
-            double hk = vehicle_h_n(p, v, (double)j * cfg->dt_s, &p_bar);
-            h[j] += hk;
-            build_up[j] += fmax(p_bar - v->approach_bar, 0.0) * v->gain_n_per_bar;
-            p->h_max_n[k] = fmax(p->h_max_n[k], hk);
+    memset(p->h, 0, (size_t)ng * n * sizeof *p->h);
+    double *build_up = p->h + (size_t)ng * n;
+    for (int g = 0; g < p->n_groups; g++) {
+        double *h = p->h + (size_t)g * n;
+        /* the vehicles' held values, added from their settle steps on in
+         * one pass (sorted by step) */
+        int from[BC_TRAIN_MAX_VEHICLES], n_held = 0;
+        double held[BC_TRAIN_MAX_VEHICLES];
+        for (int k = 0; k < t->n_vehicles; k++) {
+            const bc_vehicle *v = &t->vehicles[k];
+            if (!v->braked || v->friction_law != p->groups[g].law)
+                continue;
+            int f;
+            double hv;
+            p->h_max_n[k] = tabulate_vehicle(p, v, h, &f, &hv);
+            int m = n_held++;
+            for (; m > 0 && from[m - 1] > f; m--) {
+                from[m] = from[m - 1];
+                held[m] = held[m - 1];
+            }
+            from[m] = f;
+            held[m] = hv;
+            double w_n = v->mass_kg * BC_G_MPS2 * v->braked_weight_fraction;
+            p->groups[g].max_ratio = fmax(p->groups[g].max_ratio, w_n > 0.0 ? p->h_max_n[k] / w_n
+                                                                  : p->h_max_n[k] > 0.0 ? INFINITY
+                                                                                        : 0.0);
         }
-        gr->max_ratio = fmax(gr->max_ratio, w_n > 0.0             ? p->h_max_n[k] / w_n
-                                            : p->h_max_n[k] > 0.0 ? INFINITY
-                                                                  : 0.0);
+        double sum = 0.0;
+        for (int m = 0; m < n_held; m++) {
+            sum += held[m];
+            const size_t hi = m + 1 < n_held ? (size_t)from[m + 1] : n;
+            for (size_t j = (size_t)from[m]; j < hi; j++)
+                h[j] += sum;
+        }
+    }
+    /* The build-up of the shoe force for the EN 14531 times: sum_k gain_k
+     * (p_k - p0_k)+, i.e. the sum of the groups' H over the common gain
+     * scale when no friction depends on the pressure. */
+    memset(build_up, 0, n * sizeof *build_up);
+    if (all_unit_pf && cfg->scale_brake_gain > 0.0) {
+        const double inv = 1.0 / cfg->scale_brake_gain;
+        for (int g = 0; g < p->n_groups; g++) {
+            const double *h = p->h + (size_t)g * n;
+            for (size_t j = 0; j < n; j++)
+                build_up[j] += h[j] * inv;
+        }
+    } else {
+        for (int k = 0; k < t->n_vehicles; k++) {
+            const bc_vehicle *v = &t->vehicles[k];
+            if (!v->braked)
+                continue;
+            for (size_t j = 0; j < n; j++) {
+                double p_bar = vehicle_pressure_bar(p, v, (double)j * cfg->dt_s);
+                build_up[j] += fmax(p_bar - v->approach_bar, 0.0) * v->gain_n_per_bar;
+            }
+        }
     }
     if (bc_response_times(build_up, p->n_steps, cfg->dt_s, &p->t_a_s, &p->t_ae_s, &p->t_e_s) < 0)
         p->t_a_s = p->t_ae_s = p->t_e_s = NAN;
-    free(build_up);
+    return 0;
+}
+
+int bc_stop_plan_create(const bc_train *t, const bc_stop_config *cfg, bc_stop_plan **ret)
+{
+    int rc = check_config(t, cfg);
+    if (rc < 0)
+        return rc;
+    bc_stop_plan *p = calloc(1, sizeof *p);
+    if (!p)
+        return -ENOMEM;
+    p->cfg = *cfg;
+    rc = tabulate(p, t);
+    if (rc < 0) {
+        bc_stop_plan_destroy(p);
+        return rc;
+    }
     *ret = p;
     return 0;
+}
+
+int bc_stop_plan_update(bc_stop_plan *p, const bc_train *t)
+{
+    if (!p || !t || check_config(t, &p->cfg) < 0)
+        return -EINVAL;
+    return tabulate(p, t);
 }
 
 int bc_stop_plan_rebind(bc_stop_plan *p, const bc_train *t)

@@ -77,6 +77,14 @@ void bc_stop_plan_destroy(bc_stop_plan *p);
  * promise) or is out of range. */
 int bc_stop_plan_rebind(bc_stop_plan *p, const bc_train *t);
 
+/* Rebuild plan p for train t with the plan's configuration, as a new plan
+ * for t would be (any brake data may differ), reusing p's tables when they
+ * are large enough: the Monte Carlo's plan per drawn stop without an
+ * allocation per stop. The caller keeps t alive while p is used. Returns
+ * 0, -EINVAL (NULL, t out of range for the configuration; p unchanged)
+ * or -ENOMEM (p can then only be destroyed). */
+int bc_stop_plan_update(bc_stop_plan *p, const bc_train *t);
+
 /* Stop from v0 > 0. trace may be NULL. Returns 0, -EINVAL (v0), -ETIME (no
  * stop within t_max_s), -EDOM (friction bound not available at v0), or the
  * trace callback's non-zero code. No allocation. */

@@ -248,8 +248,9 @@ typedef struct job {
     int rc;
 } job;
 
-/* Stops lo..hi-1 on a private copy of the train (and plan when the draws
- * share one). The first error ends the range. */
+/* Stops lo..hi-1 on a private copy of the train and a private plan (one
+ * for all stops when the draws share it, else rebuilt for every stop).
+ * The first error ends the range. */
 static void *run_range(void *arg)
 {
     job *j = arg;
@@ -259,15 +260,16 @@ static void *run_range(void *arg)
     j->rc = work ? 0 : -ENOMEM;
     if (j->rc == 0) {
         bc__mc_work_init(s, work);
-        if (s->shared_plan)
-            j->rc = bc_stop_plan_create(work, &s->cfg, &plan);
+        j->rc = bc_stop_plan_create(work, &s->cfg, &plan);
     }
     for (long i = j->lo; i < j->hi && j->rc == 0; i++) {
         double lw, x[BC__MC_NVAR];
         bc__mc_draw_stop(s, j->tilt, j->seed, i, work, &lw, x);
         bc_stop_result res;
-        j->rc = plan ? bc_stop_plan_run(plan, s->p.v0_mps, NULL, NULL, &res)
-                     : bc_stop_simulate(work, &s->cfg, s->p.v0_mps, NULL, NULL, &res);
+        /* a plan per stop unless the draws share one: rebuilt in place */
+        j->rc = s->shared_plan ? 0 : bc_stop_plan_update(plan, work);
+        if (j->rc == 0)
+            j->rc = bc_stop_plan_run(plan, s->p.v0_mps, NULL, NULL, &res);
         if (j->rc == -ETIME && s->etime_infinite) {
             j->rc = 0;
             res.stop_distance_m = INFINITY;
