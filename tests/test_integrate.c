@@ -531,6 +531,38 @@ static void updated_plan_equals_a_new_plan(void **state)
     }
 }
 
+static int count_samples(void *user, const bc_trace_sample *smp)
+{
+    (void)smp;
+    ++*(long *)user;
+    return 0;
+}
+
+/* Stops that need only constant speed factors run a loop without the
+ * per-step dispatch when nobody traces them: the same operations in the
+ * same order, so the same bits as the general grouped loop (which a trace
+ * forces). Freight: both laws by initial speed. */
+static void constant_factor_loop_equals_the_general_loop(void **state)
+{
+    (void)state;
+    bc_train *t = freight(20);
+    bc_stop_config c = config(t, 0.01);
+    bc_stop_plan *p;
+    assert_int_equal(bc_stop_plan_create(t, &c, &p), 0);
+    for (double v0 = 3.0; v0 < 45.0; v0 += 4.1) {
+        bc_stop_result a, b;
+        long n = 0;
+        assert_int_equal(bc_stop_plan_run(p, v0, NULL, NULL, &a), 0);
+        assert_int_equal(bc_stop_plan_run(p, v0, count_samples, &n, &b), 0);
+        assert_true(a.stop_distance_m == b.stop_distance_m);
+        assert_true(a.stop_time_s == b.stop_time_s);
+        assert_int_equal(a.steps, b.steps);
+        assert_int_equal(n, b.steps + 1); /* one sample per step and the stop */
+    }
+    bc_stop_plan_destroy(p);
+    free(t);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -546,6 +578,7 @@ int main(void)
         cmocka_unit_test(scales_multiply_the_brake_force),
         cmocka_unit_test(rebound_plan_equals_a_new_plan),
         cmocka_unit_test(updated_plan_equals_a_new_plan),
+        cmocka_unit_test(constant_factor_loop_equals_the_general_loop),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -203,7 +203,8 @@ static int vehicle_settle_step(const bc_stop_plan *p, const bc_vehicle *v, int n
  * per step and no dependency chain between the steps of a block). Adds
  * H_k(t_j) to h[j] for j < n_end; returns H_k at step n_end - 1 (the largest:
  * the pressure only rises). */
-static double tabulate_exponential(const bc_stop_plan *p, const bc_vehicle *v, double *h, int n_end)
+static double tabulate_exponential(const bc_stop_plan *p, const bc_vehicle *v, double *restrict h,
+                                   int n_end)
 {
     const bc_cylinder *c = &v->cylinder[p->cfg.mode];
     const double dt = p->cfg.dt_s;
@@ -236,17 +237,9 @@ static double tabulate_exponential(const bc_stop_plan *p, const bc_vehicle *v, d
     for (; j + 8 <= n_end; j += 8, e *= r8) {
         const double ce = c2 * e;
         double *hj = h + j;
-        if (c1 - ce >= 0.0) {
-            /* the block's first step is its smallest: no clamping (written
-             * out so that the compiler keeps the steps independent) */
-            hj[0] += c1 - ce;
-            hj[1] += c1 - ce * r[1];
-            hj[2] += c1 - ce * r[2];
-            hj[3] += c1 - ce * r[3];
-            hj[4] += c1 - ce * r[4];
-            hj[5] += c1 - ce * r[5];
-            hj[6] += c1 - ce * r[6];
-            hj[7] += c1 - ce * r[7];
+        if (c1 - ce >= 0.0) { /* the block's first step is its smallest */
+            for (int i = 0; i < 8; i++)
+                hj[i] += c1 - ce * r[i];
             continue;
         }
         for (int i = 0; i < 8; i++) {
@@ -659,6 +652,72 @@ static int prepare_groups(const bc_stop_plan *p, double v0_mps, group_run *gr)
     return 0;
 }
 
+static void set_result(const bc_stop_plan *p, double v0_mps, double s, double t_s, int adh,
+                       int steps, bc_stop_result *ret)
+{
+    bc_stop_result r;
+    r.v0_mps = v0_mps;
+    r.stop_distance_m = s;
+    r.stop_time_s = t_s;
+    r.mean_deceleration_mps2 = v0_mps * v0_mps / (2.0 * s);
+    r.t_a_s = p->t_a_s;
+    r.t_ae_s = p->t_ae_s;
+    r.t_e_s = p->t_e_s;
+    r.adhesion_limited = adh;
+    r.steps = steps;
+    *ret = r;
+}
+
+/* Does the stop need nothing but the constant speed factors of its groups
+ * (laws by initial speed or constant, no adhesion limit that can bind)? */
+static int constant_groups(const bc_stop_plan *p, const group_run *gr)
+{
+    for (int g = 0; g < p->n_groups; g++) {
+        if (gr[g].kind != SF_CONSTANT || gr[g].adhesion)
+            return 0;
+    }
+    return 1;
+}
+
+/* The loop of run() for a stop of constant_groups() without effect terms
+ * acting in the loop (fade, wind) and without a trace: the same operations
+ * in the same order (bit-identical results, tested), without the per-step
+ * dispatch. */
+static int run_constant(const bc_stop_plan *p, const group_run *gr, double v0_mps, double r0,
+                        double r1, double r2, bc_stop_result *ret)
+{
+    const double dt = p->cfg.dt_s;
+    const int ng = p->n_groups, last = p->n_steps - 1;
+    const double *h[BC_TRAIN_MAX_FRICTION_LAWS];
+    double gk[BC_TRAIN_MAX_FRICTION_LAWS];
+    for (int g = 0; g < ng; g++) {
+        h[g] = gr[g].h;
+        gk[g] = gr[g].gk;
+    }
+    double v = v0_mps, s = 0.0, t_s = 0.0;
+    int j = 0;
+    for (;; j++) {
+        const int jj = j < last ? j : last;
+        double f = 0.0;
+        for (int g = 0; g < ng; g++)
+            f += h[g][jj] * gk[g];
+        const double dv = f + (r0 + v * (r1 + r2 * v));
+        if (dv > 0.0 && v - dv <= 0.0) {
+            const double tau = v / dv * dt;
+            s += 0.5 * v * tau;
+            t_s += tau;
+            break;
+        }
+        s += dt * (v - 0.5 * dv);
+        v -= dv;
+        t_s = (double)(j + 1) * dt;
+        if (t_s > p->cfg.t_max_s)
+            return -ETIME;
+    }
+    set_result(p, v0_mps, s, t_s, 0, j + 1, ret);
+    return 0;
+}
+
 static int run(const bc_stop_plan *p, double v0_mps, int reference, bc_trace_fn trace, void *user,
                bc_stop_result *ret)
 {
@@ -679,6 +738,8 @@ static int run(const bc_stop_plan *p, double v0_mps, int reference, bc_trace_fn 
     const double r1 = p->davis.b_n_per_mps * k, r2 = p->davis.c_n_per_mps2 * k;
     const int fading = p->fx.fade_loss != 0.0 || p->fx.fade_per_j_per_kg != 0.0;
     const int windy = p->fx.head_wind_mps != 0.0;
+    if (!reference && !trace && !fading && !windy && constant_groups(p, gr))
+        return run_constant(p, gr, v0_mps, r0, r1, r2, ret);
     double v = v0_mps, s = 0.0, t_s = 0.0;
     double e_j_per_kg = 0.0, fade = 1.0;
     int adh = 0, rc = 0;
@@ -719,17 +780,7 @@ static int run(const bc_stop_plan *p, double v0_mps, int reference, bc_trace_fn 
         if (t_s > p->cfg.t_max_s)
             return -ETIME;
     }
-    bc_stop_result r;
-    r.v0_mps = v0_mps;
-    r.stop_distance_m = s;
-    r.stop_time_s = t_s;
-    r.mean_deceleration_mps2 = v0_mps * v0_mps / (2.0 * s);
-    r.t_a_s = p->t_a_s;
-    r.t_ae_s = p->t_ae_s;
-    r.t_e_s = p->t_e_s;
-    r.adhesion_limited = adh;
-    r.steps = j + 1;
-    *ret = r;
+    set_result(p, v0_mps, s, t_s, adh, j + 1, ret);
     return 0;
 }
 
