@@ -8,11 +8,11 @@ target_link_libraries(bench-curves PRIVATE bc_io bc_etcs bc_physics)
 target_compile_definitions(bench-curves PRIVATE BC_ETCS_REF_DIR="${PROJECT_SOURCE_DIR}/tests/data/etcs")
 
 add_executable(bench-cycle bench_cycle.c)
-target_link_libraries(bench-cycle PRIVATE bc_io bc_etcs bc_platform bc_physics)
+target_link_libraries(bench-cycle PRIVATE bc_io bc_gamma bc_etcs bc_platform bc_physics)
 target_compile_definitions(bench-cycle PRIVATE BC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(bench-montecarlo bench_montecarlo.c)
-target_link_libraries(bench-montecarlo PRIVATE bc_io bc_etcs bc_physics)
+target_link_libraries(bench-montecarlo PRIVATE bc_io bc_montecarlo bc_physics)
 target_compile_definitions(bench-montecarlo PRIVATE BC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(bench-sweep bench_sweep.c)

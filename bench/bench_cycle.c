@@ -18,8 +18,8 @@
 #include <string.h>
 #include <time.h>
 
-#include "etcs/gamma_physics.h"
 #include "etcs/onboard.h"
+#include "gamma/gamma_physics.h"
 #include "io/bcframes.h"
 #include "io/candump.h"
 #include "io/scenario.h"

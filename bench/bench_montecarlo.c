@@ -1,6 +1,6 @@
 /* bench-montecarlo: Monte Carlo stops per second of the 21-vehicle KORAIL
  * freight train (emergency from 120 km/h, dt = 10 ms, default correlation,
- * lib/stats/montecarlo.h), on one thread and on all online CPUs:
+ * lib/montecarlo/montecarlo.h), on one thread and on all online CPUs:
  * korail21_stops_per_s* with friction alone sampled (one shared stop plan,
  * the figures of the friction-only Monte Carlo), korail21_full_stops_per_s*
  * with every source (the defaults: a stop plan per stop). Each figure is
@@ -12,8 +12,8 @@
 #include <unistd.h>
 
 #include "io/train_file.h"
+#include "montecarlo/montecarlo.h"
 #include "physics/units.h"
-#include "stats/montecarlo.h"
 
 static double now_s(void)
 {

@@ -7,7 +7,7 @@
 #include <string.h>
 
 #include "daemon.h"
-#include "etcs/gamma_physics.h"
+#include "gamma/gamma_physics.h"
 #include "io/scenario.h"
 #include "io/train_file.h"
 #include "platform/notify.h"

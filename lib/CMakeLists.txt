@@ -1,7 +1,23 @@
-# The pure library: physics, statistics and file parsers. No global state,
-# no I/O beyond what the caller hands in. GSL is deliberately not linked.
+# The pure library: one folder per layer, one static target per folder, and
+# each target links only the layers below it (docs/architecture.md; the
+# layer_rules test checks the #include lines against the same table):
+#   stats -> physics -> etcs -> gamma -> montecarlo
+#   physics, etcs -> io -> platform; physics, stats -> sweep;
+#   io, physics, stats -> diagnose
+# No global state, no I/O beyond what the caller hands in. GSL is
+# deliberately not linked.
+
+# Student-t distribution and the seeded random number generator.
+add_library(bc_stats STATIC
+  stats/student_t.c
+  stats/rng.c
+)
+target_include_directories(bc_stats PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(bc_stats PUBLIC m)
+
+# Train physics: adhesion, resistance, friction, pipe, cylinder, integration,
+# formulas.
 add_library(bc_physics STATIC
-  stats/student_t.c stats/rng.c
   physics/adhesion.c
   physics/resistance.c
   physics/friction.c
@@ -13,7 +29,7 @@ add_library(bc_physics STATIC
   physics/formula.c
 )
 target_include_directories(bc_physics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(bc_physics PUBLIC m)
+target_link_libraries(bc_physics PUBLIC bc_stats m)
 
 # ETCS curves and supervision (SUBSET-026 3.13): no I/O, no allocation after
 # init.
@@ -28,16 +44,29 @@ add_library(bc_etcs STATIC
   etcs/onboard.c
   etcs/supervise.c
   etcs/sbfeedback.c
-  etcs/gamma_physics.c
-  etcs/gamma_draws.c
-  stats/montecarlo.c
-  stats/mc_sample.c
-  stats/mc_check.c
 )
 target_include_directories(bc_etcs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-# stats/montecarlo.c splits its runs over POSIX threads.
+target_link_libraries(bc_etcs PUBLIC bc_physics m)
+
+# Gamma braking models derived from the train's physics (docs/gamma-physics.md):
+# the ETCS model a train file gives, and its validation by drawn trains.
+add_library(bc_gamma STATIC
+  gamma/gamma_physics.c
+  gamma/gamma_draws.c
+)
+target_include_directories(bc_gamma PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(bc_gamma PUBLIC bc_etcs bc_physics bc_stats m)
+
+# Monte Carlo of stopping distances and the braking-curve check
+# (docs/montecarlo.md): splits its runs over POSIX threads.
 find_package(Threads REQUIRED)
-target_link_libraries(bc_etcs PUBLIC bc_physics m Threads::Threads)
+add_library(bc_montecarlo STATIC
+  montecarlo/montecarlo.c
+  montecarlo/mc_sample.c
+  montecarlo/mc_check.c
+)
+target_include_directories(bc_montecarlo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(bc_montecarlo PUBLIC bc_gamma bc_physics bc_stats m Threads::Threads)
 
 # File readers (jansson): every error names the file, the place and the value.
 add_library(bc_io STATIC
@@ -78,7 +107,7 @@ add_library(bc_sweep STATIC
   sweep/profile.c
 )
 target_include_directories(bc_sweep PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(bc_sweep PUBLIC bc_physics m)
+target_link_libraries(bc_sweep PUBLIC bc_physics bc_stats m)
 
 # The discrepancy workflow (docs/diagnose.md): runs against simulations,
 # bounded Levenberg-Marquardt, the effect library, the decision. Allocates
@@ -92,4 +121,4 @@ add_library(bc_diagnose STATIC
   diagnose/diagnose.c
 )
 target_include_directories(bc_diagnose PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(bc_diagnose PUBLIC bc_io bc_physics m)
+target_link_libraries(bc_diagnose PUBLIC bc_io bc_physics bc_stats m)

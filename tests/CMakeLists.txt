@@ -4,7 +4,7 @@ pkg_check_modules(CMOCKA REQUIRED IMPORTED_TARGET cmocka)
 
 function(bc_unit_test name)
   add_executable(${name} ${name}.c ${ARGN})
-  target_link_libraries(${name} PRIVATE bc_io bc_etcs bc_physics PkgConfig::CMOCKA)
+  target_link_libraries(${name} PRIVATE bc_io bc_montecarlo bc_gamma bc_etcs bc_physics bc_stats PkgConfig::CMOCKA)
   target_compile_definitions(${name} PRIVATE
     BC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     BC_ETCS_REF_DIR="${PROJECT_SOURCE_DIR}/tests/data/etcs")

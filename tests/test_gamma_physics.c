@@ -1,4 +1,4 @@
-/* Gamma braking models derived from train physics (lib/etcs/gamma_physics.h,
+/* Gamma braking models derived from train physics (lib/gamma/gamma_physics.h,
  * docs/gamma-physics.md) and the seeded generator they use
  * (lib/stats/rng.h). Trains: sim-feeds/trains/korail-7600-20flat.json
  * (composite shoes, 95 % CI / PI tables, dof 22) and ade19.json (cast
@@ -17,7 +17,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "etcs/gamma_physics.h"
+#include "gamma/gamma_physics.h"
 #include "ref_util.h"
 #include "stats/rng.h"
 #include "stats/student_t.h"

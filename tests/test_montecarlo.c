@@ -1,4 +1,4 @@
-/* Monte Carlo of stopping distances (lib/stats/montecarlo.h): thread-count
+/* Monte Carlo of stopping distances (lib/montecarlo/montecarlo.h): thread-count
  * independence, seeds, the KORAIL campaign (shared/reference/korail-freight.md:
  * ten emergency stops from 120 km/h, mean 754.9 m, sd 38.25 m) with every
  * source sampled, argument checks. BC_MC_TEST_RUNS overrides the KORAIL run count (the sanitizer
@@ -14,8 +14,8 @@
 #include <errno.h>
 #include <string.h>
 
+#include "montecarlo/montecarlo.h"
 #include "ref_util.h"
-#include "stats/montecarlo.h"
 
 #define KORAIL "sim-feeds/trains/korail-7600-20flat.json"
 

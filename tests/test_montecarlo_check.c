@@ -1,4 +1,4 @@
-/* The braking-curve check of lib/stats/montecarlo.h (docs/montecarlo.md
+/* The braking-curve check of lib/montecarlo/montecarlo.h (docs/montecarlo.md
  * "Checking a braking curve"): the Clopper-Pearson bound against the
  * binomial distribution it inverts, importance sampling against plain
  * sampling at 0.99 where both work, importance sampling at 0.999999999,
@@ -18,8 +18,8 @@
 #include <math.h>
 #include <string.h>
 
+#include "montecarlo/montecarlo.h"
 #include "ref_util.h"
-#include "stats/montecarlo.h"
 
 #define KORAIL "sim-feeds/trains/korail-7600-20flat.json"
 static const char *const three_vehicles[] = {"vehicles[1].count=2"};

@@ -1,5 +1,5 @@
 /* The sampled sources of the Monte Carlo besides friction
- * (lib/stats/montecarlo.h, docs/montecarlo.md "Sources"): each source's
+ * (lib/montecarlo/montecarlo.h, docs/montecarlo.md "Sources"): each source's
  * factor has mean 1 and relative standard deviation cv, its log has the
  * between-vehicle correlation rho, rho = 1 gives every vehicle the same
  * factor, sources switched off leave the train's fields untouched. The
@@ -18,8 +18,8 @@
 #include <math.h>
 #include <string.h>
 
+#include "montecarlo/montecarlo.h"
 #include "ref_util.h"
-#include "stats/montecarlo.h"
 
 #define KORAIL "sim-feeds/trains/korail-7600-20flat.json"
 #define N_DRAWS 4000L

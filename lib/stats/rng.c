@@ -11,6 +11,12 @@ uint64_t bc_splitmix64(uint64_t *state)
     return z ^ (z >> 31);
 }
 
+uint64_t bc_rng_stream_seed(uint64_t seed, long i)
+{
+    uint64_t s = seed ^ ((uint64_t)i * 0xd1b54a32d192ed03ull);
+    return bc_splitmix64(&s);
+}
+
 void bc_rng_seed(bc_rng *r, uint64_t seed)
 {
     uint64_t sm = seed;

@@ -22,6 +22,11 @@ typedef struct bc_rng {
  * the first outputs are 0xe220a8397b1dcdaf, 0x6e789e6aa1b965f4. */
 uint64_t bc_splitmix64(uint64_t *state);
 
+/* The seed of stream i of a run seeded with `seed` (one stream per Monte
+ * Carlo stop, so the result does not depend on how the stops are split over
+ * threads): splitmix64 of seed ^ (i * 0xd1b54a32d192ed03). */
+uint64_t bc_rng_stream_seed(uint64_t seed, long i);
+
 /* Seed the generator: the four state words are four splitmix64 outputs from
  * `seed` (never all zero). Any seed, 0 included, is valid. */
 void bc_rng_seed(bc_rng *r, uint64_t seed);

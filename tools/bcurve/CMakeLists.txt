@@ -17,7 +17,7 @@ add_executable(bcurve
   cmd_sweep.c
   sweep_manifest.c
 )
-target_link_libraries(bcurve PRIVATE bc_io bc_etcs bc_physics bc_dds PkgConfig::JANSSON)
+target_link_libraries(bcurve PRIVATE bc_io bc_montecarlo bc_gamma bc_etcs bc_physics bc_dds PkgConfig::JANSSON)
 target_link_libraries(bcurve PRIVATE bc_diagnose)
 # bcurve feed --replay paces logs through lib/platform's CAN ports.
 target_link_libraries(bcurve PRIVATE bc_platform)

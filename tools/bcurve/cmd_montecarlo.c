@@ -1,5 +1,5 @@
 /* bcurve montecarlo: the distribution of one train's stopping distance
- * from one speed over its friction statistics (lib/stats/montecarlo.h,
+ * from one speed over its friction statistics (lib/montecarlo/montecarlo.h,
  * docs/montecarlo.md): summary as text or one JSON object, optionally an
  * SVG histogram. */
 #include <errno.h>
@@ -11,10 +11,10 @@
 #include <unistd.h>
 
 #include "args.h"
-#include "etcs/gamma_physics.h"
+#include "gamma/gamma_physics.h"
 #include "io/train_file.h"
+#include "montecarlo/montecarlo.h"
 #include "physics/units.h"
-#include "stats/montecarlo.h"
 
 #define CMD "montecarlo"
 #define MAX_SETS 64

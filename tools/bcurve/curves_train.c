@@ -1,6 +1,6 @@
 /* bcurve curves --train (curves_train.h): a train without a brake
  * percentage, described by its physics, gets the gamma braking model the
- * on-board needs (lib/etcs/gamma_physics.h), and the curves are computed
+ * on-board needs (lib/gamma/gamma_physics.h), and the curves are computed
  * with it in place of the scenario's train braking description. The
  * derivation uses the library's default parameters and a fixed seed, so
  * the same files give the same output. */

@@ -10,8 +10,8 @@
 #include <stddef.h>
 #include <stdio.h>
 
-#include "etcs/gamma_physics.h"
 #include "etcs/model.h"
+#include "gamma/gamma_physics.h"
 
 #define BC__CURVES_MAX_SETS 64
 /* The derivation's fixed seed (documented in `bcurve curves --help`). */

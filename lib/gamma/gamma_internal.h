@@ -1,5 +1,5 @@
-/* Private to lib/etcs/gamma_physics.c (the nominal models and the
- * orchestration of the derivation) and lib/etcs/gamma_draws.c (the Monte
+/* Private to lib/gamma/gamma_physics.c (the nominal models and the
+ * orchestration of the derivation) and lib/gamma/gamma_draws.c (the Monte
  * Carlo over the friction statistics: the Kdry_rst band and the
  * validation). Not installed, not part of the API (gamma_physics.h).
  *
@@ -8,13 +8,13 @@
  * km/h. Every tenth node (a multiple of 5 km/h) is a candidate step key and a
  * "quantile speed" at which stops are simulated and the Monte Carlo sample
  * is kept. */
-#ifndef BC_ETCS_GAMMA_INTERNAL_H
-#define BC_ETCS_GAMMA_INTERNAL_H
+#ifndef BC_GAMMA_GAMMA_INTERNAL_H
+#define BC_GAMMA_GAMMA_INTERNAL_H
 
 #include <math.h>
 #include <stdbool.h>
 
-#include "etcs/gamma_physics.h"
+#include "gamma/gamma_physics.h"
 #include "physics/integrate.h"
 
 #define BC__GP_GRID_KMH 0.5

@@ -1,15 +1,15 @@
-/* Private to lib/stats/montecarlo.c, mc_sample.c and mc_check.c: the
+/* Private to lib/montecarlo/montecarlo.c, mc_sample.c and mc_check.c: the
  * sampler of one Monte Carlo stop (every source of bc_mc_params, optionally
  * under an importance-sampling proposal) and the threaded loop over stops.
  * Not installed, not part of the API (montecarlo.h). */
-#ifndef BC_STATS_MC_INTERNAL_H
-#define BC_STATS_MC_INTERNAL_H
+#ifndef BC_MONTECARLO_MC_INTERNAL_H
+#define BC_MONTECARLO_MC_INTERNAL_H
 
 #include <stdint.h>
 
-#include "etcs/gamma_physics.h"
+#include "gamma/gamma_physics.h"
+#include "montecarlo/montecarlo.h"
 #include "physics/integrate.h"
-#include "stats/montecarlo.h"
 
 /* The variables an importance-sampling proposal may move, one slot each:
  * the friction chi-square (scaled by a factor), the train friction normal
@@ -64,13 +64,13 @@ void bc__mc_tilt_init(const bc__mc_sampler *s, bc__mc_tilt *ret);
 void bc__mc_work_init(const bc__mc_sampler *s, bc_train *work);
 
 /* Draw stop i's variates from the generator seeded by
- * bc_mc_stream_seed(seed, i) under tilt (NULL: nominal) into work (from
+ * bc_rng_stream_seed(seed, i) under tilt (NULL: nominal) into work (from
  * bc__mc_work_init): *ret_lw the log likelihood ratio, x the slots. */
 void bc__mc_draw_stop(const bc__mc_sampler *s, const bc__mc_tilt *tilt, uint64_t seed, long i,
                       bc_train *work, double *ret_lw, double *x);
 
 /* Stops 0..n-1, stop i drawing from the generator seeded by
- * bc_mc_stream_seed(seed, i), under proposal tilt (NULL: the nominal
+ * bc_rng_stream_seed(seed, i), under proposal tilt (NULL: the nominal
  * distribution): d[i] its distance; lw[i] (if not NULL) the log likelihood
  * ratio nominal / proposal of its variates (0 without tilt); x (if not
  * NULL) the n x BC__MC_NVAR values of the slots (per-vehicle slots: the

@@ -7,7 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "stats/mc_internal.h"
+#include "montecarlo/mc_internal.h"
 #include "stats/rng.h"
 
 static int sources_on(const bc_mc_params *p)
@@ -219,7 +219,7 @@ void bc__mc_draw_stop(const bc__mc_sampler *s, const bc__mc_tilt *tilt, uint64_t
                       bc_train *work, double *ret_lw, double *x)
 {
     bc_rng r;
-    bc_rng_seed(&r, bc_mc_stream_seed(seed, i));
+    bc_rng_seed(&r, bc_rng_stream_seed(seed, i));
     double lw = 0.0;
     memset(x, 0, BC__MC_NVAR * sizeof *x);
     if (s->draw)

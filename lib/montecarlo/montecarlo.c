@@ -1,14 +1,13 @@
 /* Monte Carlo of stopping distances, montecarlo.h (docs/montecarlo.md). */
-#include "stats/montecarlo.h"
+#include "montecarlo/montecarlo.h"
 
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "montecarlo/mc_internal.h"
 #include "physics/units.h"
-#include "stats/mc_internal.h"
-#include "stats/rng.h"
 
 static const double quantile_p[] = {0.01, 0.05, 0.5, 0.95, 0.99, 0.999};
 #define N_QUANTILE_P ((int)(sizeof quantile_p / sizeof quantile_p[0]))
@@ -65,12 +64,6 @@ int bc__mc_params_check(const bc_mc_params *p)
             return -EINVAL;
     }
     return 0;
-}
-
-uint64_t bc_mc_stream_seed(uint64_t seed, long i)
-{
-    uint64_t s = seed ^ ((uint64_t)i * 0xd1b54a32d192ed03ull);
-    return bc_splitmix64(&s);
 }
 
 static int cmp_double(const void *a, const void *b)

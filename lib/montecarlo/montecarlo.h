@@ -12,8 +12,8 @@
  * output is bit-identical for any thread count. Threads (POSIX) only split
  * the index range; there is no global state. Allocates (a preparation
  * step, never part of the daemon's cycle). */
-#ifndef BC_STATS_MONTECARLO_H
-#define BC_STATS_MONTECARLO_H
+#ifndef BC_MONTECARLO_MONTECARLO_H
+#define BC_MONTECARLO_MONTECARLO_H
 
 #include <stdint.h>
 
@@ -132,7 +132,7 @@ int bc_mc_draw_trains(const bc_train *t, const bc_mc_params *p, long n, bc_mc_tr
 /* ------------------------------------------------------ braking-curve check
  *
  * The statement of a physics-derived gamma model at confidence c
- * (lib/etcs/gamma_physics.h): a stop from v0 (emergency, flat, no running
+ * (lib/gamma/gamma_physics.h): a stop from v0 (emergency, flat, no running
  * resistance, the train's adhesion limit) is longer than the model's
  * distance v0 T_brake_emergency + D_step,K(c)(v0) with probability at most
  * 1 - c; "longer" as bc_gamma_physics_validate counts it. Here the stops
@@ -209,8 +209,5 @@ int bc_mc_check_curve(const bc_train *t, const bc_mc_params *p, const bc_mc_chec
  * Pearson 1934): the u with P(Binomial(n, u) <= k) = 1 - conf; 1 for k = n.
  * NaN for n < 1, k outside 0..n or conf outside (0, 1). */
 double bc_mc_clopper_pearson_upper(long k, long n, double conf);
-
-/* The generator seed of stop i: splitmix64 of seed ^ (i * 0xd1b54a32d192ed03). */
-uint64_t bc_mc_stream_seed(uint64_t seed, long i);
 
 #endif

@@ -11,7 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "etcs/gamma_internal.h"
+#include "gamma/gamma_internal.h"
 #include "physics/integrate.h"
 #include "stats/rng.h"
 #include "stats/student_t.h"

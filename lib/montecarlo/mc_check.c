@@ -6,8 +6,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "etcs/gamma_physics.h"
-#include "stats/mc_internal.h"
+#include "gamma/gamma_physics.h"
+#include "montecarlo/mc_internal.h"
 #include "stats/rng.h"
 #include "stats/student_t.h"
 

@@ -18,14 +18,14 @@
  * taking on each step the smallest chord makes the step model's distance
  * from every node at least D (ETCS.md 1.2 and 5: A_brake is the
  * deceleration at the current speed V, integrated along the curve). */
-#include "etcs/gamma_physics.h"
+#include "gamma/gamma_physics.h"
 
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "etcs/gamma_internal.h"
+#include "gamma/gamma_internal.h"
 #include "physics/integrate.h"
 #include "physics/units.h"
 #include "stats/student_t.h"

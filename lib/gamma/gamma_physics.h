@@ -22,8 +22,8 @@
  * (they are preparation steps, never part of the daemon's cycle); the other
  * functions do not. Speeds in m/s, step keys in m/s computed once from the
  * km/h grid (ETCS.md 12, pitfall 1). */
-#ifndef BC_ETCS_GAMMA_PHYSICS_H
-#define BC_ETCS_GAMMA_PHYSICS_H
+#ifndef BC_GAMMA_GAMMA_PHYSICS_H
+#define BC_GAMMA_GAMMA_PHYSICS_H
 
 #include <stdbool.h>
 #include <stdint.h>
@@ -179,7 +179,7 @@ int bc_gamma_physics_apply(const bc_gamma_physics *g, int level, double length_m
                            bc_etcs_train *tr);
 
 /* One train's friction draws for a Monte Carlo of stops from one speed v0
- * (lib/stats/montecarlo.h), the same draws as bc_gamma_physics_validate:
+ * (lib/montecarlo/montecarlo.h), the same draws as bc_gamma_physics_validate:
  * per law a line deviation (confidence band), per vehicle a residual
  * sqrt(rho) Z0 + sqrt(1 - rho) Z_k with rho = p->correlation shared by the
  * whole train, all times one Student-t scale per train (docs/montecarlo.md).
@@ -206,7 +206,7 @@ int bc_gamma_draw_shares_plan(const bc_gamma_draw *d);
 void bc_gamma_draw_train(const bc_gamma_draw *d, bc_rng *r, bc_train *work);
 
 /* The primary variates of one drawn train, for callers that transform them
- * (importance sampling, lib/stats/montecarlo.h): the chi-square of the
+ * (importance sampling, lib/montecarlo/montecarlo.h): the chi-square of the
  * common Student-t scale (dof bc_gamma_draw_dof; 0 and unused for normal
  * statistics), w = sqrt(dof / chi2); the train normal z0; one normal per
  * law (laws in their order in the draw, 0 .. bc_gamma_draw_n_laws - 1);
