@@ -31,8 +31,6 @@ typedef enum {
     BC_REJECT_REASONS
 } bc_reject_reason;
 
-const char *bc_reject_reason_name(bc_reject_reason r);
-
 /* The input kinds Health reports (the IDL's InputKind). */
 typedef enum {
     BC_INPUT_SPEED_POSITION = 0,

@@ -11,7 +11,7 @@
 #include <string.h>
 
 #include "daemon.h"
-#include "dds.h"
+#include "ddsio/dds.h"
 
 #define MAX_BRAKE_PIPE_KPA 1000.0
 

@@ -10,11 +10,6 @@
 #include "daemon.h"
 #include "io/bcframes.h"
 
-static const char *const reject_names[BC_REJECT_REASONS] = {
-    "stale",   "out_of_range",   "nan",   "crc", "counter", "can_error",
-    "bus_off", "publisher_gone", "parse",
-};
-
 void bc_daemon_reject(bc_daemon *d, bc_input_kind k, bc_reject_reason r)
 {
     d->stats[k].rejected[r]++;
@@ -24,11 +19,6 @@ void bc_daemon_accept(bc_daemon *d, bc_input_kind k, int64_t now_ns)
 {
     d->stats[k].accepted++;
     d->stats[k].last_ns = now_ns;
-}
-
-const char *bc_reject_reason_name(bc_reject_reason r)
-{
-    return (r >= 0 && r < BC_REJECT_REASONS) ? reject_names[r] : "?";
 }
 
 /* The rolling counter of kind k must advance: a repeated value is a frozen

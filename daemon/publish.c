@@ -19,9 +19,29 @@
 #include <string.h>
 
 #include "daemon.h"
-#include "dds.h"
+#include "ddsio/dds.h"
 
 #define BC_PUBLISH_RING 16
+
+/* Health copies the daemon's counters by index: its enums are the IDL's
+ * value for value (the names are lib/ddsio's). */
+#define BC_SAME(a, b) _Static_assert((int)(a) == (int)(b), #a " == " #b)
+BC_SAME(BC_INPUT_SPEED_POSITION, brakecurve_INPUT_SPEED_POSITION);
+BC_SAME(BC_INPUT_BRAKE_PIPE, brakecurve_INPUT_BRAKE_PIPE);
+BC_SAME(BC_INPUT_TRAIN_DATA, brakecurve_INPUT_TRAIN_DATA);
+BC_SAME(BC_INPUT_MOVEMENT_AUTHORITY, brakecurve_INPUT_MOVEMENT_AUTHORITY);
+BC_SAME(BC_INPUT_CAN, brakecurve_INPUT_CAN);
+BC_SAME(BC_INPUT_KINDS, brakecurve_INPUT_KIND_COUNT);
+BC_SAME(BC_REJECT_STALE, brakecurve_REJECT_STALE);
+BC_SAME(BC_REJECT_OUT_OF_RANGE, brakecurve_REJECT_OUT_OF_RANGE);
+BC_SAME(BC_REJECT_NAN, brakecurve_REJECT_NAN);
+BC_SAME(BC_REJECT_CRC, brakecurve_REJECT_CRC);
+BC_SAME(BC_REJECT_COUNTER, brakecurve_REJECT_COUNTER);
+BC_SAME(BC_REJECT_CAN_ERROR, brakecurve_REJECT_CAN_ERROR);
+BC_SAME(BC_REJECT_BUS_OFF, brakecurve_REJECT_BUS_OFF);
+BC_SAME(BC_REJECT_PUBLISHER_GONE, brakecurve_REJECT_PUBLISHER_GONE);
+BC_SAME(BC_REJECT_PARSE, brakecurve_REJECT_PARSE);
+BC_SAME(BC_REJECT_REASONS, brakecurve_REJECT_REASON_COUNT);
 
 typedef struct slot {
     bc_dds_topic topic; /* BC_DDS_TOPICS: stop the writer */

@@ -7,6 +7,7 @@
 #include <stdio.h>
 
 #include "daemon.h"
+#include "ddsio/dds.h"
 
 static void num(FILE *f, const char *key, double x)
 {
@@ -83,15 +84,13 @@ void bc_record_health(FILE *f, const bc_daemon *d, int64_t now_ns)
             "{\"topic\":\"Health\",\"train_id\":\"%s\",\"time_ns\":%" PRId64
             ",\"last_cycle\":%" PRIu64 ",\"inputs\":{",
             d->cfg.train_id, now_ns, d->ob->cycle);
-    static const char *const kinds[BC_INPUT_KINDS] = {"speed_position", "brake_pipe", "train_data",
-                                                      "movement_authority", "can"};
     for (int k = 0; k < BC_INPUT_KINDS; k++) {
         const bc_input_stats *s = &d->stats[k];
-        fprintf(f, "%s\"%s\":{\"accepted\":%" PRIu64, k ? "," : "", kinds[k], s->accepted);
+        fprintf(f, "%s\"%s\":{\"accepted\":%" PRIu64, k ? "," : "", bc_dds_input_kind_name(k),
+                s->accepted);
         for (int r = 0; r < BC_REJECT_REASONS; r++)
             if (s->rejected[r])
-                fprintf(f, ",\"%s\":%" PRIu64, bc_reject_reason_name((bc_reject_reason)r),
-                        s->rejected[r]);
+                fprintf(f, ",\"%s\":%" PRIu64, bc_dds_reject_reason_name(r), s->rejected[r]);
         fputc('}', f);
     }
     fputs("}}\n", f);

@@ -11,7 +11,7 @@
 #include <string.h>
 
 #include "daemon.h"
-#include "dds.h"
+#include "ddsio/dds.h"
 #include "etcs/context.h"
 #include "etcs/conversion.h"
 
@@ -190,7 +190,7 @@ void bc_daemon_apply_train_data(bc_daemon *d, const void *sample, int64_t now_ns
     if (rc < 0) {
         bc_daemon_reject(d, BC_INPUT_TRAIN_DATA, r.reason);
         fprintf(stderr, "brakecurved: TrainData version %u rejected (%s): %s; train data kept\n",
-                (unsigned)s->version, bc_reject_reason_name(r.reason), r.text);
+                (unsigned)s->version, bc_dds_reject_reason_name((int)r.reason), r.text);
         return;
     }
     bc_onboard_set_train(d->ob, &next_train);

@@ -3,7 +3,7 @@
 # layer_rules test checks the #include lines against the same table):
 #   stats -> physics -> etcs -> gamma -> montecarlo
 #   physics, etcs -> io -> platform; physics, stats -> sweep;
-#   io, physics, stats -> diagnose
+#   io, physics, stats -> diagnose; etcs -> ddsio (DDS, the IDL types)
 # No global state, no I/O beyond what the caller hands in. GSL is
 # deliberately not linked.
 
@@ -122,3 +122,12 @@ add_library(bc_diagnose STATIC
 )
 target_include_directories(bc_diagnose PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bc_diagnose PUBLIC bc_io bc_physics bc_stats m)
+
+# The DDS entities and QoS of one train (ddsio/dds.h, docs/dds.md), shared
+# by the daemon, the tools (bcurve watch, feed) and the tests; the names of
+# the IDL's enums. dds.c checks that the IDL enums mirror the library's.
+add_library(bc_dds STATIC
+  ddsio/dds.c
+)
+target_include_directories(bc_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(bc_dds PUBLIC bc_idl_types PRIVATE bc_etcs)

@@ -60,7 +60,7 @@ if(CLANG_FORMAT)
   add_test(NAME clang_format COMMAND ${CLANG_FORMAT} --dry-run --Werror ${BC_FORMATTED})
 endif()
 
-# DDS (daemon/dds.c, docs/dds.md) over Cyclone DDS, loopback only: each
+# DDS (lib/ddsio/dds.c, docs/dds.md) over Cyclone DDS, loopback only: each
 # entry sets its own loopback CYCLONEDDS_URI and uses its own domain ids
 # (test_dds 100-107, cli_watch 110-115) so that parallel ctest runs do not
 # see each other.

@@ -1,6 +1,6 @@
 /* Test helper for tests/daemon/run-dds-input-tests.sh: publish the named
  * MovementAuthority and TrainData samples to a daemon of train ID, in
- * order, as a trackside / train-data entry would (daemon/dds.h): each is
+ * order, as a trackside / train-data entry would (lib/ddsio/dds.h): each is
  * acknowledged by the daemon's reader, then the helper waits --gap-s so
  * that the daemon takes it in a cycle of its own (its readers keep only the
  * newest sample). CYCLONEDDS_URI comes from the caller.
@@ -25,7 +25,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "dds.h"
+#include "ddsio/dds.h"
 
 #define ACK_TIMEOUT_NS DDS_SECS(5)
 #define MATCH_TIMEOUT_NS DDS_SECS(30)

@@ -1,7 +1,7 @@
 /* Test helper for tests/cli/run-watch-tests.sh: publish one
  * SupervisionLimits sample per STATUS argument (cycle 1, 2, ...), in order,
  * each acknowledged by every matched reader before the next, as a daemon
- * of train ID would (daemon/dds.h). CYCLONEDDS_URI comes from the caller.
+ * of train ID would (lib/ddsio/dds.h). CYCLONEDDS_URI comes from the caller.
  *
  * usage: dds_pub_limits --domain N --train-id ID [--wait-readers K]
  *                       [--health] [--linger-s S] STATUS...
@@ -17,7 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "dds.h"
+#include "ddsio/dds.h"
 
 #define MAX_SAMPLES 64
 #define ACK_TIMEOUT_NS DDS_SECS(5)

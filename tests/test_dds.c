@@ -1,4 +1,4 @@
-/* The DDS wiring (daemon/dds.c, docs/dds.md) over Cyclone DDS on the
+/* The DDS wiring (lib/ddsio/dds.c, docs/dds.md) over Cyclone DDS on the
  * loopback interface: every input and output type comes back as published,
  * the newest sample of the own train wins, a late joiner gets the last
  * SupervisionLimits, a deleted writer participant shows as publisher gone, a
@@ -24,7 +24,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "dds.h"
+#include "ddsio/dds.h"
 
 #ifndef BC_TEST_DDS_DOMAIN
 #define BC_TEST_DDS_DOMAIN 100
@@ -238,6 +238,29 @@ static void bad_configurations_and_calls_are_refused(void **state)
 }
 
 /* A feed process and a daemon process, modelled by two participants. */
+/* The Health names (docs/dds.md) that the daemon's record and `bcurve watch`
+ * print, by IDL value; "?" out of range. */
+static void health_enums_have_their_documented_names(void **state)
+{
+    (void)state;
+    assert_string_equal(bc_dds_input_kind_name(brakecurve_INPUT_SPEED_POSITION), "speed_position");
+    assert_string_equal(bc_dds_input_kind_name(brakecurve_INPUT_BRAKE_PIPE), "brake_pipe");
+    assert_string_equal(bc_dds_input_kind_name(brakecurve_INPUT_TRAIN_DATA), "train_data");
+    assert_string_equal(bc_dds_input_kind_name(brakecurve_INPUT_MOVEMENT_AUTHORITY),
+                        "movement_authority");
+    assert_string_equal(bc_dds_input_kind_name(brakecurve_INPUT_CAN), "can");
+    assert_string_equal(bc_dds_input_kind_name(-1), "?");
+    assert_string_equal(bc_dds_input_kind_name(brakecurve_INPUT_KIND_COUNT), "?");
+    static const char *const reasons[] = {"stale",   "out_of_range",   "nan",
+                                          "crc",     "counter",        "can_error",
+                                          "bus_off", "publisher_gone", "parse"};
+    assert_int_equal(sizeof reasons / sizeof reasons[0], brakecurve_REJECT_REASON_COUNT);
+    for (int r = 0; r < brakecurve_REJECT_REASON_COUNT; r++)
+        assert_string_equal(bc_dds_reject_reason_name(r), reasons[r]);
+    assert_string_equal(bc_dds_reject_reason_name(-1), "?");
+    assert_string_equal(bc_dds_reject_reason_name(brakecurve_REJECT_REASON_COUNT), "?");
+}
+
 static void each_input_is_taken_back_as_published(void **state)
 {
     (void)state;
@@ -592,6 +615,7 @@ int main(void)
     setenv("CYCLONEDDS_URI", uri, 1);
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(bad_configurations_and_calls_are_refused),
+        cmocka_unit_test(health_enums_have_their_documented_names),
         cmocka_unit_test(each_input_is_taken_back_as_published),
         cmocka_unit_test(each_output_is_taken_back_as_published),
         cmocka_unit_test(take_keeps_the_newest_of_the_own_train),

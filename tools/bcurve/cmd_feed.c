@@ -4,7 +4,7 @@
  * the daemon can be driven by a recorded or simulated stop (canplayer, or
  * brakecurved's candump-log CAN port), and/or publish the same values in
  * real time as the daemon's DDS input topics (SpeedPosition, BrakePipe;
- * daemon/dds.h).
+ * lib/ddsio/dds.h).
  *
  * The time line (the help text is the user's documentation of it): frame k
  * is at tau_k = k * period after --start-epoch-s; run time t is
@@ -23,7 +23,7 @@
 #include <time.h>
 
 #include "args.h"
-#include "dds.h"
+#include "ddsio/dds.h"
 #include "feed_replay.h"
 #include "io/bcframes.h"
 #include "io/candump.h"

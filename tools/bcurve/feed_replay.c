@@ -17,7 +17,7 @@
 #include <time.h>
 
 #include "args.h"
-#include "dds.h"
+#include "ddsio/dds.h"
 #include "io/bcframes.h"
 #include "io/dbc.h"
 #include "platform/canport.h"

@@ -1,5 +1,5 @@
 /* DDS entities and QoS of one train (docs/dds.md). */
-#include "dds.h"
+#include "ddsio/dds.h"
 
 #include <errno.h>
 #include <stddef.h>
@@ -135,6 +135,34 @@ void bc_dds_config_default(bc_dds_config *ret)
 const char *bc_dds_topic_name(bc_dds_topic t)
 {
     return topic_ok(t) ? topics[t].name : "?";
+}
+
+static const char *const input_kind_names[] = {
+    [brakecurve_INPUT_SPEED_POSITION] = "speed_position",
+    [brakecurve_INPUT_BRAKE_PIPE] = "brake_pipe",
+    [brakecurve_INPUT_TRAIN_DATA] = "train_data",
+    [brakecurve_INPUT_MOVEMENT_AUTHORITY] = "movement_authority",
+    [brakecurve_INPUT_CAN] = "can",
+};
+BC_SAME(sizeof input_kind_names / sizeof input_kind_names[0], brakecurve_INPUT_KIND_COUNT);
+
+static const char *const reject_reason_names[] = {
+    [brakecurve_REJECT_STALE] = "stale",     [brakecurve_REJECT_OUT_OF_RANGE] = "out_of_range",
+    [brakecurve_REJECT_NAN] = "nan",         [brakecurve_REJECT_CRC] = "crc",
+    [brakecurve_REJECT_COUNTER] = "counter", [brakecurve_REJECT_CAN_ERROR] = "can_error",
+    [brakecurve_REJECT_BUS_OFF] = "bus_off", [brakecurve_REJECT_PUBLISHER_GONE] = "publisher_gone",
+    [brakecurve_REJECT_PARSE] = "parse",
+};
+BC_SAME(sizeof reject_reason_names / sizeof reject_reason_names[0], brakecurve_REJECT_REASON_COUNT);
+
+const char *bc_dds_input_kind_name(int k)
+{
+    return (k >= 0 && k < brakecurve_INPUT_KIND_COUNT) ? input_kind_names[k] : "?";
+}
+
+const char *bc_dds_reject_reason_name(int r)
+{
+    return (r >= 0 && r < brakecurve_REJECT_REASON_COUNT) ? reject_reason_names[r] : "?";
 }
 
 size_t bc_dds_sample_size(bc_dds_topic t)

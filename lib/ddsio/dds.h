@@ -23,8 +23,8 @@
  * no reader/writer for that topic, -ETIMEDOUT a wait or a reliable write
  * timed out, -ENOMEM Cyclone ran out of resources, -EIO any other Cyclone
  * failure. */
-#ifndef BC_DAEMON_DDS_H
-#define BC_DAEMON_DDS_H
+#ifndef BC_DDSIO_DDS_H
+#define BC_DDSIO_DDS_H
 
 #include <stdbool.h>
 #include <stdint.h>
@@ -115,6 +115,14 @@ void bc_dds_close(bc_dds *dds);
 
 /* "brakecurve/SpeedPosition" ... "brakecurve/Health"; "?" out of range. */
 const char *bc_dds_topic_name(bc_dds_topic t);
+
+/* The names of the Health enums (idl/brakecurve.idl), as the daemon's
+ * record, `bcurve watch` and docs/dds.md spell them: InputKind
+ * "speed_position", "brake_pipe", "train_data", "movement_authority",
+ * "can"; RejectReason "stale", "out_of_range", "nan", "crc", "counter",
+ * "can_error", "bus_off", "publisher_gone", "parse". "?" out of range. */
+const char *bc_dds_input_kind_name(int k);
+const char *bc_dds_reject_reason_name(int r);
 
 /* Size of the sample struct of topic t (0 out of range). */
 size_t bc_dds_sample_size(bc_dds_topic t);
