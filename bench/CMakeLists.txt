@@ -16,7 +16,7 @@ target_link_libraries(bench-montecarlo PRIVATE bc_io bc_montecarlo bc_physics)
 target_compile_definitions(bench-montecarlo PRIVATE BC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(bench-sweep bench_sweep.c)
-target_link_libraries(bench-sweep PRIVATE bc_sweep_out)
+target_link_libraries(bench-sweep PRIVATE bc_sweep)
 target_compile_definitions(bench-sweep PRIVATE BC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(bench-diagnose bench_diagnose.c ${PROJECT_SOURCE_DIR}/tests/dg_cases.c)

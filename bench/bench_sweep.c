@@ -27,8 +27,8 @@
 
 #include "sweep/grid.h"
 #include "sweep/profile.h"
+#include "sweep/run.h"
 #include "sweep/sweep.h"
-#include "sweep_run.h"
 
 static double now_s(void)
 {

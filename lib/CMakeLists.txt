@@ -99,15 +99,19 @@ target_include_directories(bc_platform PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bc_platform PUBLIC bc_io)
 
 # The data-generation sweep (MODEL.md section 8, docs/sweep.md): one ride of
-# a seeded freight consist along a speed profile, the grid and its shards.
-# Pure numerics, no I/O, no allocation.
+# a seeded freight consist along a speed profile, the grid and its shards
+# (pure numerics, no allocation), and the run of a range of rides on threads
+# with its tables compressed by zstd (libzstd-dev) into the caller's streams.
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 add_library(bc_sweep STATIC
   sweep/sweep.c
   sweep/grid.c
   sweep/profile.c
+  sweep/table.c
+  sweep/run.c
 )
 target_include_directories(bc_sweep PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(bc_sweep PUBLIC bc_physics bc_stats m)
+target_link_libraries(bc_sweep PUBLIC bc_physics bc_stats m PkgConfig::ZSTD Threads::Threads)
 
 # The discrepancy workflow (docs/diagnose.md): runs against simulations,
 # bounded Levenberg-Marquardt, the effect library, the decision. Allocates

@@ -22,12 +22,6 @@ target_link_libraries(bcurve PRIVATE bc_diagnose)
 # bcurve feed --replay paces logs through lib/platform's CAN ports.
 target_link_libraries(bcurve PRIVATE bc_platform)
 target_compile_definitions(bcurve PRIVATE BC_VERSION="${PROJECT_VERSION}")
-# bcurve sweep: rides on threads, tables compressed with zstd (libzstd-dev);
-# a library so that bench-sweep measures the same code.
-pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
-find_package(Threads REQUIRED)
-add_library(bc_sweep_out STATIC sweep_table.c sweep_run.c)
-target_include_directories(bc_sweep_out PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(bc_sweep_out PUBLIC bc_sweep PkgConfig::ZSTD Threads::Threads)
-target_link_libraries(bcurve PRIVATE bc_sweep_out)
+# bcurve sweep: lib/sweep runs the rides (threads, zstd tables).
+target_link_libraries(bcurve PRIVATE bc_sweep)
 install(TARGETS bcurve RUNTIME DESTINATION bin)

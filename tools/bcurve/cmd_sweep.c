@@ -15,9 +15,9 @@
 #include "args.h"
 #include "sweep/grid.h"
 #include "sweep/profile.h"
+#include "sweep/run.h"
 #include "sweep/sweep.h"
 #include "sweep_manifest.h"
-#include "sweep_run.h"
 
 #define CMD "sweep"
 #define PROFILE_MAX_BYTES (16u << 20)

@@ -12,8 +12,8 @@
 
 #include "sweep/grid.h"
 #include "sweep/profile.h"
+#include "sweep/run.h"
 #include "sweep/sweep.h"
-#include "sweep_run.h"
 
 #define BC_SWEEP_PATH_MAX 4096
 

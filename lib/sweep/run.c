@@ -1,5 +1,5 @@
-/* Sweep rides on POSIX threads, tables written in ride order (sweep_run.h). */
-#include "sweep_run.h"
+/* Sweep rides on POSIX threads, tables written in ride order (run.h). */
+#include "sweep/run.h"
 
 #include <errno.h>
 #include <pthread.h>

@@ -6,15 +6,15 @@
  * block order. A zstd file of concatenated frames is one valid zstd stream,
  * so the bytes written depend on the rides and the block size only, never
  * on the number of threads. */
-#ifndef BC_TOOLS_SWEEP_RUN_H
-#define BC_TOOLS_SWEEP_RUN_H
+#ifndef BC_SWEEP_RUN_H
+#define BC_SWEEP_RUN_H
 
 #include <stdint.h>
 #include <stdio.h>
 
 #include "sweep/grid.h"
 #include "sweep/sweep.h"
-#include "sweep_table.h"
+#include "sweep/table.h"
 
 #define BC_SWEEP_MAX_THREADS 256
 

@@ -2,8 +2,8 @@
  * their schemas (column name, unit, type) and the rendering of one row as
  * CSV text into a growing buffer. Column names carry their unit (v_mps,
  * f_trac_max_n); the manifest repeats the units. */
-#ifndef BC_TOOLS_SWEEP_TABLE_H
-#define BC_TOOLS_SWEEP_TABLE_H
+#ifndef BC_SWEEP_TABLE_H
+#define BC_SWEEP_TABLE_H
 
 #include <stddef.h>
 

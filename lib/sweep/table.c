@@ -1,8 +1,8 @@
-/* Schemas and CSV rows of the sweep's tables (sweep_table.h). Numbers are
+/* Schemas and CSV rows of the sweep's tables (table.h). Numbers are
  * written with %.9g (rides, events) or %.7g (series, to keep the largest
  * table small), integers in full; the text is the same on every platform
  * with a correctly rounding printf (glibc). */
-#include "sweep_table.h"
+#include "sweep/table.h"
 
 #include <errno.h>
 #include <stdarg.h>
