@@ -64,6 +64,7 @@ add_library(bc_montecarlo STATIC
   montecarlo/montecarlo.c
   montecarlo/mc_sample.c
   montecarlo/mc_check.c
+  montecarlo/mc_derive.c
 )
 target_include_directories(bc_montecarlo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bc_montecarlo PUBLIC bc_gamma bc_physics bc_stats m Threads::Threads)

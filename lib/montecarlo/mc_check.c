@@ -54,8 +54,8 @@ double bc_mc_clopper_pearson_upper(long k, long n, double conf)
     return exp(hi);
 }
 
-/* The standard normal quantile of p in (0.5, 1) by bisection on erfc. */
-static double normal_upper_quantile(double p)
+/* By bisection on erfc. */
+double bc__mc_normal_upper_quantile(double p)
 {
     double lo = 0.0, hi = 40.0;
     for (int it = 0; it < 200; it++) {
@@ -177,17 +177,20 @@ static void ce_update(const bc__mc_sampler *s, const double *d, const double *lw
  * Method, 2004, ch. 3): per stage, pilot_runs stops under the current
  * proposal; the level is the (1 - BC_MC_CE_ELITE) quantile of their
  * distances, at most the curve; the proposal is refitted to the stops at or
- * above it. Ends when the level reaches the curve. */
-static int cross_entropy(const bc__mc_sampler *s, const bc_mc_check_params *cp, double curve,
-                         bc__mc_tilt *tl, bc_mc_check *out)
+ * above it. Ends when the level reaches the curve, or, for a probability
+ * target (target_p > 0, curve ignored), when the stage's likelihood-weighted
+ * estimate of the target_p tail quantile (bc__mc_tail_quantile) is at or
+ * below the level: that quantile is the last level. */
+int bc__mc_cross_entropy(const bc__mc_sampler *s, long pilot_runs, double curve, double target_p,
+                         bc__mc_tilt *tl, int *ret_stages, int *ret_converged)
 {
-    const long n = cp->pilot_runs;
-    double *d = malloc((size_t)n * sizeof *d), *sorted = malloc((size_t)n * sizeof *sorted);
+    const long n = pilot_runs;
+    double *d = malloc((size_t)n * sizeof *d), *sorted = malloc((size_t)n * 2 * sizeof *sorted);
     double *lw = malloc((size_t)n * sizeof *lw);
     double *x = malloc((size_t)n * BC__MC_NVAR * sizeof *x);
     int rc = d && sorted && lw && x ? 0 : -ENOMEM;
-    out->ce_converged = 0;
-    for (int j = 0; j < BC_MC_CE_MAX_STAGES && rc == 0 && !out->ce_converged; j++) {
+    *ret_converged = 0;
+    for (int j = 0; j < BC_MC_CE_MAX_STAGES && rc == 0 && !*ret_converged; j++) {
         rc = bc__mc_simulate(s, tl, stage_seed(s->p.seed, j), n, d, lw, x);
         if (rc < 0)
             break;
@@ -196,12 +199,18 @@ static int cross_entropy(const bc__mc_sampler *s, const bc_mc_check_params *cp, 
         long k = (long)ceil((1.0 - BC_MC_CE_ELITE) * (double)n) - 1;
         k = k < 0 ? 0 : (k >= n ? n - 1 : k);
         double gamma = sorted[k];
-        if (gamma > curve) {
+        if (target_p > 0.0) {
+            const double q = bc__mc_tail_quantile(d, 1, lw, n, target_p, sorted);
+            if (q <= gamma) { /* the elite reaches the target tail */
+                gamma = q;
+                *ret_converged = 1;
+            }
+        } else if (gamma > curve) {
             gamma = nextafter(curve, INFINITY); /* d >= gamma: d > curve */
-            out->ce_converged = 1;
+            *ret_converged = 1;
         }
         ce_update(s, d, lw, x, n, gamma, tl);
-        out->ce_stages = j + 1;
+        *ret_stages = j + 1;
     }
     free(x);
     free(lw);
@@ -247,7 +256,8 @@ int bc_mc_check_curve(const bc_train *t, const bc_mc_params *p, const bc_mc_chec
     bc__mc_tilt tilt;
     bc__mc_tilt_init(&smp, &tilt);
     if (is)
-        rc = cross_entropy(&smp, cp, out.curve_m, &tilt, &out);
+        rc = bc__mc_cross_entropy(&smp, cp->pilot_runs, out.curve_m, 0.0, &tilt, &out.ce_stages,
+                                  &out.ce_converged);
     const long n = p->n_runs;
     double *d = malloc((size_t)n * sizeof *d);
     double *lw = is ? malloc((size_t)n * sizeof *lw) : NULL;
@@ -256,7 +266,7 @@ int bc_mc_check_curve(const bc_train *t, const bc_mc_params *p, const bc_mc_chec
     if (rc == 0)
         rc = bc__mc_simulate(&smp, is ? &tilt : NULL, p->seed, n, d, lw, NULL);
     if (rc == 0) {
-        estimate(d, lw, n, out.curve_m, normal_upper_quantile(cp->bound_confidence),
+        estimate(d, lw, n, out.curve_m, bc__mc_normal_upper_quantile(cp->bound_confidence),
                  cp->bound_confidence, &out);
         out.shift_z0 = tilt.m[BC__MC_Z0];
         out.chi2_scale = tilt.m[BC__MC_CHI2];

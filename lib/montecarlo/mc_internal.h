@@ -65,9 +65,16 @@ void bc__mc_work_init(const bc__mc_sampler *s, bc_train *work);
 
 /* Draw stop i's variates from the generator seeded by
  * bc_rng_stream_seed(seed, i) under tilt (NULL: nominal) into work (from
- * bc__mc_work_init): *ret_lw the log likelihood ratio, x the slots. */
+ * bc__mc_work_init): *ret_lw the log likelihood ratio, x the slots,
+ * *ret_fv (if not NULL, and friction is drawn) the friction variates, to be
+ * applied at other speeds with bc_gamma_draw_apply. */
 void bc__mc_draw_stop(const bc__mc_sampler *s, const bc__mc_tilt *tilt, uint64_t seed, long i,
-                      bc_train *work, double *ret_lw, double *x);
+                      bc_train *work, double *ret_lw, double *x, bc_gamma_variates *ret_fv);
+
+/* fn(ctx, lo, hi) over a split of 0..n-1 into min(n_threads, n) ranges,
+ * one thread each (the caller's thread takes the last). Returns the error
+ * of the lowest failing range, -ENOMEM or -EAGAIN, else 0. */
+int bc__mc_for_ranges(int n_threads, long n, int (*fn)(void *ctx, long lo, long hi), void *ctx);
 
 /* Stops 0..n-1, stop i drawing from the generator seeded by
  * bc_rng_stream_seed(seed, i), under proposal tilt (NULL: the nominal
@@ -79,5 +86,23 @@ void bc__mc_draw_stop(const bc__mc_sampler *s, const bc__mc_tilt *tilt, uint64_t
  * lowest failing stop. */
 int bc__mc_simulate(const bc__mc_sampler *s, const bc__mc_tilt *tilt, uint64_t seed, long n,
                     double *d, double *lw, double *x);
+
+/* The cross-entropy search of a proposal toward stops longer than curve,
+ * or (target_p > 0) toward the target_p tail quantile of the distance
+ * (mc_check.c): stages of pilot_runs stops of s from s->p.v0_mps, seeds
+ * derived from s->p.seed; tl from bc__mc_tilt_init is refitted in place;
+ * *ret_stages and *ret_converged as bc_mc_check's ce_*. */
+int bc__mc_cross_entropy(const bc__mc_sampler *s, long pilot_runs, double curve, double target_p,
+                         bc__mc_tilt *tl, int *ret_stages, int *ret_converged);
+
+/* Likelihood-weighted tail of n distances d[i * stride] with weights
+ * exp(lw[i]) (lw NULL: 1): the largest x among them with
+ * sum_{d > x} w / n >= p (the estimate of the p tail quantile; the
+ * smallest distance if none). scratch: 2 n doubles. */
+double bc__mc_tail_quantile(const double *d, size_t stride, const double *lw, long n, double p,
+                            double *scratch);
+
+/* The standard normal quantile of p in (0.5, 1). */
+double bc__mc_normal_upper_quantile(double p);
 
 #endif

@@ -181,9 +181,9 @@ static void draw_sources(const bc__mc_sampler *s, const bc__mc_tilt *tl, bc_rng 
     work->pipe.propagation_mps = t->pipe.propagation_mps / f_common[BC_MC_PIPE];
 }
 
-/* Friction variates under the proposal, applied to work. */
+/* Friction variates under the proposal into v, applied to work. */
 static void draw_friction(const bc__mc_sampler *s, const bc__mc_tilt *tl, bc_rng *r, bc_train *work,
-                          double *lw, double *x)
+                          double *lw, double *x, bc_gamma_variates *ret_v)
 {
     bc_gamma_variates v;
     bc_gamma_draw_variates(s->draw, r, &v);
@@ -213,17 +213,19 @@ static void draw_friction(const bc__mc_sampler *s, const bc__mc_tilt *tl, bc_rng
         sum += v.zk[k];
     x[BC__MC_ZK] = s->n_braked > 0 ? sum / s->n_braked : 0.0;
     bc_gamma_draw_apply(s->draw, &v, work);
+    if (ret_v)
+        *ret_v = v;
 }
 
 void bc__mc_draw_stop(const bc__mc_sampler *s, const bc__mc_tilt *tilt, uint64_t seed, long i,
-                      bc_train *work, double *ret_lw, double *x)
+                      bc_train *work, double *ret_lw, double *x, bc_gamma_variates *ret_fv)
 {
     bc_rng r;
     bc_rng_seed(&r, bc_rng_stream_seed(seed, i));
     double lw = 0.0;
     memset(x, 0, BC__MC_NVAR * sizeof *x);
     if (s->draw)
-        draw_friction(s, tilt, &r, work, &lw, x);
+        draw_friction(s, tilt, &r, work, &lw, x, ret_fv);
     if (s->any_source)
         draw_sources(s, tilt, &r, work, &lw, x);
     *ret_lw = lw;
@@ -243,38 +245,36 @@ typedef struct job {
     const bc__mc_sampler *s;
     const bc__mc_tilt *tilt;
     uint64_t seed;
-    long lo, hi;
     double *d, *lw, *x;
-    int rc;
 } job;
 
 /* Stops lo..hi-1 on a private copy of the train and a private plan (one
  * for all stops when the draws share it, else rebuilt for every stop).
  * The first error ends the range. */
-static void *run_range(void *arg)
+static int run_range(void *arg, long lo, long hi)
 {
     job *j = arg;
     const bc__mc_sampler *s = j->s;
     bc_train *work = malloc(sizeof *work);
     bc_stop_plan *plan = NULL;
-    j->rc = work ? 0 : -ENOMEM;
-    if (j->rc == 0) {
+    int rc = work ? 0 : -ENOMEM;
+    if (rc == 0) {
         bc__mc_work_init(s, work);
-        j->rc = bc_stop_plan_create(work, &s->cfg, &plan);
+        rc = bc_stop_plan_create(work, &s->cfg, &plan);
     }
-    for (long i = j->lo; i < j->hi && j->rc == 0; i++) {
+    for (long i = lo; i < hi && rc == 0; i++) {
         double lw, x[BC__MC_NVAR];
-        bc__mc_draw_stop(s, j->tilt, j->seed, i, work, &lw, x);
+        bc__mc_draw_stop(s, j->tilt, j->seed, i, work, &lw, x, NULL);
         bc_stop_result res;
         /* a plan per stop unless the draws share one: rebuilt in place */
-        j->rc = s->shared_plan ? 0 : bc_stop_plan_update(plan, work);
-        if (j->rc == 0)
-            j->rc = bc_stop_plan_run(plan, s->p.v0_mps, NULL, NULL, &res);
-        if (j->rc == -ETIME && s->etime_infinite) {
-            j->rc = 0;
+        rc = s->shared_plan ? 0 : bc_stop_plan_update(plan, work);
+        if (rc == 0)
+            rc = bc_stop_plan_run(plan, s->p.v0_mps, NULL, NULL, &res);
+        if (rc == -ETIME && s->etime_infinite) {
+            rc = 0;
             res.stop_distance_m = INFINITY;
         }
-        if (j->rc != 0)
+        if (rc != 0)
             break;
         j->d[i] = res.stop_distance_m;
         if (j->lw)
@@ -284,30 +284,39 @@ static void *run_range(void *arg)
     }
     bc_stop_plan_destroy(plan);
     free(work);
+    return rc;
+}
+
+typedef struct range {
+    int (*fn)(void *ctx, long lo, long hi);
+    void *ctx;
+    long lo, hi;
+    int rc;
+} range;
+
+static void *range_thread(void *arg)
+{
+    range *r = arg;
+    r->rc = r->fn(r->ctx, r->lo, r->hi);
     return NULL;
 }
 
-int bc__mc_simulate(const bc__mc_sampler *s, const bc__mc_tilt *tilt, uint64_t seed, long n,
-                    double *d, double *lw, double *x)
+int bc__mc_for_ranges(int n_threads, long n, int (*fn)(void *ctx, long lo, long hi), void *ctx)
 {
-    const int nt = s->p.n_threads < n ? s->p.n_threads : (int)n;
-    job *jobs = calloc((size_t)nt, sizeof *jobs);
+    const int nt = n_threads < n ? n_threads : (int)n;
+    range *rs = calloc((size_t)nt, sizeof *rs);
     pthread_t *tid = calloc((size_t)nt, sizeof *tid);
-    int rc = jobs && tid ? 0 : -ENOMEM;
+    int rc = rs && tid ? 0 : -ENOMEM;
     int started = 0;
     for (int k = 0; k < nt && rc == 0; k++) {
-        job *j = &jobs[k];
-        j->s = s;
-        j->tilt = tilt;
-        j->seed = seed;
-        j->lo = n * k / nt;
-        j->hi = n * (k + 1) / nt;
-        j->d = d;
-        j->lw = lw;
-        j->x = x;
+        range *r = &rs[k];
+        r->fn = fn;
+        r->ctx = ctx;
+        r->lo = n * k / nt;
+        r->hi = n * (k + 1) / nt;
         if (k == nt - 1) {
-            run_range(j); /* the calling thread takes the last range */
-        } else if (pthread_create(&tid[k], NULL, run_range, j) != 0) {
+            range_thread(r); /* the calling thread takes the last range */
+        } else if (pthread_create(&tid[k], NULL, range_thread, r) != 0) {
             rc = -EAGAIN;
         } else {
             started++;
@@ -316,8 +325,15 @@ int bc__mc_simulate(const bc__mc_sampler *s, const bc__mc_tilt *tilt, uint64_t s
     for (int k = 0; k < started; k++)
         pthread_join(tid[k], NULL);
     for (int k = 0; k < nt && rc == 0; k++) /* lowest range's error first */
-        rc = jobs[k].rc;
+        rc = rs[k].rc;
     free(tid);
-    free(jobs);
+    free(rs);
     return rc;
+}
+
+int bc__mc_simulate(const bc__mc_sampler *s, const bc__mc_tilt *tilt, uint64_t seed, long n,
+                    double *d, double *lw, double *x)
+{
+    job j = {.s = s, .tilt = tilt, .seed = seed, .d = d, .lw = lw, .x = x};
+    return bc__mc_for_ranges(s->p.n_threads, n, run_range, &j);
 }

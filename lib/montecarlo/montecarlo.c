@@ -154,7 +154,7 @@ int bc_mc_draw_trains(const bc_train *t, const bc_mc_params *p, long n, bc_mc_tr
         bc__mc_work_init(&smp, work);
     for (long i = 0; i < n && rc == 0; i++) {
         double lw, x[BC__MC_NVAR];
-        bc__mc_draw_stop(&smp, NULL, p->seed, i, work, &lw, x);
+        bc__mc_draw_stop(&smp, NULL, p->seed, i, work, &lw, x, NULL);
         rc = fn(user, i, work);
     }
     free(work);

@@ -17,6 +17,7 @@
 
 #include <stdint.h>
 
+#include "gamma/gamma_physics.h"
 #include "physics/train.h"
 
 #define BC_MC_MAX_RUNS 10000000L
@@ -209,5 +210,83 @@ int bc_mc_check_curve(const bc_train *t, const bc_mc_params *p, const bc_mc_chec
  * Pearson 1934): the u with P(Binomial(n, u) <= k) = 1 - conf; 1 for k = n.
  * NaN for n < 1, k outside 0..n or conf outside (0, 1). */
 double bc_mc_clopper_pearson_upper(long k, long n, double conf);
+
+/* ------------------------------------------- gamma models from full stops
+ *
+ * Kdry_rst of a physics-derived gamma model (lib/gamma/gamma_physics.h)
+ * fitted to simulated emergency stops with every sampled source of p
+ * (friction, delays, build-up, pressure, adhesion, pipe, ...), flat, no
+ * running resistance, the train's adhesion limit, from every 5 km/h speed
+ * from BC_MC_DERIVE_V_MIN_KMH up to v_max (and v_max itself; v_max below
+ * it: v_max alone): docs/margins.md. A_brake, T_brake and the
+ * service model are those of bc_gamma_physics_derive (nominal physics); at
+ * every derived level c, Kdry_rst(c) is the largest step function on the
+ * A_brake keys (at most 1, non-increasing in c) whose model distance
+ * v0 T_brake + D_step,K(v0) is at least U_c(v0) at every such speed, U_c
+ * the upper confidence bound (bound_confidence, one-sided) of the
+ * (1 - target_fraction (1 - c)) quantile of the simulated stop distance:
+ * the smallest x whose bound on P(stop > x) is at most target_fraction
+ * (1 - c). Levels with a target of at least BC_MC_DERIVE_PLAIN_MIN_P are
+ * estimated from plain samples (Clopper-Pearson bound), the others by
+ * importance sampling (the cross-entropy proposal of the check, found per
+ * speed band at the band's highest speed toward the target quantile;
+ * normal bound p + z se). The bands double: up to BC_MC_DERIVE_BAND0_KMH,
+ * to twice that, four times, ... (the failure directions of slow stops,
+ * where the build-up weighs more, differ from those of fast ones). No tail extrapolation: a level whose bound rests
+ * on fewer than BC_MC_IS_MIN_HITS stops or an effective number below
+ * BC_MC_IS_MIN_ESS fails (-ERANGE). */
+#define BC_MC_DERIVE_MAX_SPEEDS 101
+#define BC_MC_DERIVE_PLAIN_MIN_P 0.01
+#define BC_MC_DERIVE_BAND0_KMH 10.0
+#define BC_MC_DERIVE_V_MIN_KMH 10.0
+
+typedef struct bc_mc_derive_params {
+    double v_max_mps;        /* 0 < v <= 500 km/h: the model's speed range */
+    unsigned levels;         /* bit i: derive level i; 0 (default): all ten */
+    long n_plain;            /* trains of the plain levels, 1000..10^7 (default 4000) */
+    long n_importance;       /* final trains per band and level, 500..10^7 (default 2000) */
+    long pilot_runs;         /* per cross-entropy stage, 100..10^6 (default 1000) */
+    double target_fraction;  /* design exceedance / (1 - c), 0.01..1 (default 0.5) */
+    double bound_confidence; /* 0.5..0.9999 (default 0.95) */
+    uint64_t seed;           /* derivation streams (default 1), distinct from
+                                those of a check or run with the same seed */
+} bc_mc_derive_params;
+
+void bc_mc_derive_params_default(bc_mc_derive_params *ret);
+
+typedef struct bc_mc_derive_level {
+    int derived;               /* 1: fitted here; 0: not requested (friction-only Kdry kept,
+                                  made non-increasing in the level) */
+    bc_mc_check_method method; /* plain or importance */
+    double target_p;           /* target_fraction (1 - c) */
+    long n_trains;             /* simulated trains (per band for importance) */
+    long min_hits;             /* over the speeds: stops beyond U_c */
+    double min_ess;            /* over the speeds: their effective number */
+    int ce_stages;             /* most cross-entropy stages of a band */
+    int binding_speed;         /* index of the speed with the least margin model - U */
+} bc_mc_derive_level;
+
+typedef struct bc_mc_derivation {
+    int n_speeds;
+    double v0_mps[BC_MC_DERIVE_MAX_SPEEDS];
+    double bound_m[BC_GAMMA_LEVELS][BC_MC_DERIVE_MAX_SPEEDS];    /* U_c(v0) (derived levels) */
+    double model_m[BC_GAMMA_LEVELS][BC_MC_DERIVE_MAX_SPEEDS];    /* the final model's distance */
+    double friction_m[BC_GAMMA_LEVELS][BC_MC_DERIVE_MAX_SPEEDS]; /* bc_gamma_physics_derive's */
+    bc_mc_derive_level level[BC_GAMMA_LEVELS];
+} bc_mc_derivation;
+
+/* Derive the gamma models of train t as above, with p's sources,
+ * correlation, dt and threads (p->mode emergency; v0_mps, n_runs and seed
+ * are not used). *ret_model: bc_gamma_physics_derive's model with the
+ * derived Kdry_rst (kdry_extrapolated false there); *ret_info (may be
+ * NULL) the speeds, bounds and diagnostics. Deterministic for any thread
+ * count. Returns 0, -EINVAL, -ENOTSUP, -ENOMEM, -EAGAIN,
+ * bc_gamma_physics_derive's or a stop's error, -EDOM (a bound is infinite:
+ * stops without end within 600 s beyond the level), -ERANGE (too few
+ * stops beyond a bound; more trains needed). Cost: for each level about
+ * log2(v_max / 10 km/h) + 1 bands of n_importance + stages pilot_runs
+ * trains, each simulated from the band's speeds. */
+int bc_mc_derive_gamma(const bc_train *t, const bc_mc_params *p, const bc_mc_derive_params *dp,
+                       bc_gamma_physics *ret_model, bc_mc_derivation *ret_info);
 
 #endif

@@ -1,0 +1,443 @@
+/* Gamma models whose Kdry_rst is fitted to full simulated stops with every
+ * sampled source (montecarlo.h "gamma models from full stops",
+ * docs/margins.md). */
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "gamma/gamma_physics.h"
+#include "montecarlo/mc_internal.h"
+#include "physics/units.h"
+#include "stats/rng.h"
+
+void bc_mc_derive_params_default(bc_mc_derive_params *ret)
+{
+    memset(ret, 0, sizeof *ret);
+    ret->n_plain = 4000;
+    ret->n_importance = 2000;
+    ret->pilot_runs = 1000;
+    ret->target_fraction = 0.5;
+    ret->bound_confidence = 0.95;
+    ret->seed = 1;
+}
+
+static int params_ok(const bc_mc_derive_params *dp)
+{
+    return dp->v_max_mps > 0.0 && dp->v_max_mps <= bc_kmh_to_mps(BC_GAMMA_V_MAX_KMH) &&
+           dp->levels < (1u << BC_GAMMA_LEVELS) && dp->n_plain >= 1000 &&
+           dp->n_plain <= BC_MC_MAX_RUNS && dp->n_importance >= 500 &&
+           dp->n_importance <= BC_MC_MAX_RUNS && dp->pilot_runs >= 100 &&
+           dp->pilot_runs <= 1000000 && dp->target_fraction >= 0.01 && dp->target_fraction <= 1.0 &&
+           dp->bound_confidence >= 0.5 && dp->bound_confidence <= 0.9999;
+}
+
+/* Seed of the derivation's sample `what` of level `level`: distinct from
+ * the streams of a run or check with the same seed. */
+static uint64_t derive_seed(uint64_t seed, int level, int what)
+{
+    uint64_t s = seed ^ 0x3c6ef372fe94f82bull ^
+                 (0xbb67ae8584caa73bull * (uint64_t)(unsigned)(level * 1024 + what + 1));
+    return bc_splitmix64(&s);
+}
+
+typedef struct pair {
+    double d, w;
+} pair;
+
+static int cmp_pair_desc(const void *a, const void *b)
+{
+    const double x = ((const pair *)a)->d, y = ((const pair *)b)->d;
+    return (x < y) - (x > y);
+}
+
+/* scratch -> pairs of (d, w) sorted by decreasing d */
+static pair *sorted_pairs(const double *d, size_t stride, const double *lw, long n, double *scratch)
+{
+    pair *s = (pair *)scratch;
+    for (long i = 0; i < n; i++) {
+        s[i].d = d[(size_t)i * stride];
+        s[i].w = lw ? exp(lw[i]) : 1.0;
+    }
+    qsort(s, (size_t)n, sizeof *s, cmp_pair_desc);
+    return s;
+}
+
+double bc__mc_tail_quantile(const double *d, size_t stride, const double *lw, long n, double p,
+                            double *scratch)
+{
+    const pair *s = sorted_pairs(d, stride, lw, n, scratch);
+    double sw = 0.0;
+    for (long i = 0; i < n; i++) {
+        sw += s[i].w;
+        if (sw / (double)n >= p)
+            return s[i].d;
+    }
+    return s[n - 1].d;
+}
+
+/* The smallest distance x of the sample whose one-sided upper bound on
+ * P(stop > x) is at most pt: plain, Clopper-Pearson at conf; weighted,
+ * estimate + zq se. *ret_hits and *ret_ess: the stops beyond x and their
+ * effective number (sum w)^2 / sum w^2. */
+static double upper_bound_quantile(const double *d, size_t stride, const double *lw, long n,
+                                   double pt, double zq, double conf, double *scratch,
+                                   long *ret_hits, double *ret_ess)
+{
+    const pair *s = sorted_pairs(d, stride, lw, n, scratch);
+    const double nn = (double)n;
+    double sh = 0.0, sh2 = 0.0;
+    long k = 0; /* stops in the exceedance set: s[0..k-1] */
+    for (; k < n; k++) {
+        const double sh_n = sh + s[k].w, sh2_n = sh2 + s[k].w * s[k].w;
+        double bound;
+        if (!lw) {
+            bound = bc_mc_clopper_pearson_upper(k + 1, n, conf);
+        } else {
+            const double pe = sh_n / nn;
+            bound = pe + zq * sqrt(fmax(sh2_n - nn * pe * pe, 0.0) / (nn - 1.0) / nn);
+        }
+        if (bound > pt)
+            break;
+        sh = sh_n;
+        sh2 = sh2_n;
+    }
+    *ret_hits = k;
+    *ret_ess = sh2 > 0.0 ? sh * sh / sh2 : 0.0;
+    return k < n ? s[k].d : s[n - 1].d;
+}
+
+/* The speeds: every 5 km/h from BC_MC_DERIVE_V_MIN_KMH up to v_max, and
+ * v_max. */
+static int speeds(double v_max, double *v0)
+{
+    int n = 0;
+    for (int k = (int)(BC_MC_DERIVE_V_MIN_KMH / 5.0); n < BC_MC_DERIVE_MAX_SPEEDS - 1; k++) {
+        const double v = bc_kmh_to_mps(5.0 * k);
+        if (v > v_max * (1.0 + 1e-12))
+            break;
+        v0[n++] = fmin(v, v_max);
+    }
+    if (n == 0 || v0[n - 1] < v_max)
+        v0[n++] = v_max;
+    return n;
+}
+
+/* Trains lo..hi-1 of one sample, each from the speeds q_lo..q_hi-1. */
+typedef struct mjob {
+    const bc__mc_sampler *s; /* draws variates (at the band's highest speed) */
+    bc_gamma_draw *const *draws;
+    const double *v0;
+    int q_lo, q_hi;
+    const bc__mc_tilt *tilt;
+    uint64_t seed;
+    double *d; /* [train][q - q_lo] */
+    double *lw;
+} mjob;
+
+static int mrange(void *arg, long lo, long hi)
+{
+    const mjob *j = arg;
+    const bc__mc_sampler *s = j->s;
+    const int nq = j->q_hi - j->q_lo;
+    bc_train *work = malloc(sizeof *work);
+    bc_stop_plan *plan = NULL;
+    int rc = work ? 0 : -ENOMEM;
+    if (rc == 0) {
+        bc__mc_work_init(s, work);
+        rc = bc_stop_plan_create(work, &s->cfg, &plan);
+    }
+    for (long i = lo; i < hi && rc == 0; i++) {
+        double lw, x[BC__MC_NVAR];
+        bc_gamma_variates fv;
+        bc__mc_draw_stop(s, j->tilt, j->seed, i, work, &lw, x, &fv);
+        const int per_speed_plan = s->draw && !bc_gamma_draw_shares_plan(s->draw);
+        if (!s->shared_plan && !per_speed_plan)
+            rc = bc_stop_plan_update(plan, work);
+        for (int q = j->q_lo; q < j->q_hi && rc == 0; q++) {
+            if (s->draw) {
+                bc_gamma_draw_apply(j->draws[q], &fv, work);
+                if (per_speed_plan)
+                    rc = bc_stop_plan_update(plan, work);
+            }
+            bc_stop_result res;
+            if (rc == 0)
+                rc = bc_stop_plan_run(plan, j->v0[q], NULL, NULL, &res);
+            if (rc == -ETIME) {
+                rc = 0;
+                res.stop_distance_m = INFINITY;
+            }
+            if (rc == 0)
+                j->d[(size_t)i * (size_t)nq + (size_t)(q - j->q_lo)] = res.stop_distance_m;
+        }
+        if (j->lw)
+            j->lw[i] = lw;
+    }
+    bc_stop_plan_destroy(plan);
+    free(work);
+    return rc;
+}
+
+/* Kdry on the emergency keys such that v0 T + D_step,K(v0) >= U(v0) at
+ * every speed (montecarlo.h): each step from the lowest, the largest K <=
+ * 1 that covers the speeds of its range (from_k, from_k+1] given the
+ * steps below it. */
+static void fit_kdry(const bc_brake_model *m, const double *v0, const double *u_m, int nq,
+                     bc_step_fn *k)
+{
+    const bc_step_fn *a = &m->a_mps2;
+    *k = *a;
+    double below = 0.0; /* D_step,K up to the step's start */
+    for (int j = 0; j < a->n; j++) {
+        const double lo = a->from[j], hi = j + 1 < a->n ? a->from[j + 1] : INFINITY;
+        double kk = 1.0;
+        for (int q = 0; q < nq; q++) {
+            if (!(v0[q] > lo && v0[q] <= hi))
+                continue;
+            const double need = u_m[q] - v0[q] * m->t_build_up_s - below;
+            const double du = 0.5 * (v0[q] * v0[q] - lo * lo);
+            if (need > 0.0)
+                kk = fmin(kk, du / (a->value[j] * need));
+        }
+        k->value[j] = kk;
+        if (j + 1 < a->n)
+            below += 0.5 * (hi * hi - lo * lo) / (a->value[j] * kk);
+    }
+}
+
+typedef struct ctx {
+    const bc_train *t;
+    bc_mc_params p;
+    const bc_mc_derive_params *dp;
+    int nq;
+    double v0[BC_MC_DERIVE_MAX_SPEEDS];
+    bc_gamma_draw *draws[BC_MC_DERIVE_MAX_SPEEDS];
+    double *d, *lw, *scratch;
+    long cap;
+} ctx;
+
+/* Simulate n trains (stream seed of `level` and `what`) from speeds
+ * q_lo..q_hi-1 under tilt (NULL: plain) into c->d (and c->lw). */
+static int simulate(ctx *c, const bc__mc_sampler *smp, const bc__mc_tilt *tilt, int level, int what,
+                    long n, int q_lo, int q_hi)
+{
+    mjob j = {.s = smp,
+              .draws = c->draws,
+              .v0 = c->v0,
+              .q_lo = q_lo,
+              .q_hi = q_hi,
+              .tilt = tilt,
+              .seed = derive_seed(c->dp->seed, level, what),
+              .d = c->d,
+              .lw = tilt ? c->lw : NULL};
+    return bc__mc_for_ranges(c->p.n_threads, n, mrange, &j);
+}
+
+/* bound_m[level][q] for q_lo..q_hi-1 from the sample in c->d (weighted by
+ * c->lw when weighted) of n trains. */
+static int bounds(ctx *c, int level, long n, int q_lo, int q_hi, int weighted,
+                  bc_mc_derivation *info)
+{
+    bc_mc_derive_level *lv = &info->level[level];
+    const double zq = bc__mc_normal_upper_quantile(c->dp->bound_confidence);
+    const int nq = q_hi - q_lo;
+    for (int q = q_lo; q < q_hi; q++) {
+        long hits;
+        double ess;
+        const double u = upper_bound_quantile(c->d + (q - q_lo), (size_t)nq,
+                                              weighted ? c->lw : NULL, n, lv->target_p, zq,
+                                              c->dp->bound_confidence, c->scratch, &hits, &ess);
+        if (!isfinite(u))
+            return -EDOM;
+        if (!weighted)
+            ess = (double)hits;
+        else if (hits < BC_MC_IS_MIN_HITS || ess < BC_MC_IS_MIN_ESS)
+            return -ERANGE;
+        info->bound_m[level][q] = u;
+        lv->min_hits = lv->min_hits < 0 || hits < lv->min_hits ? hits : lv->min_hits;
+        lv->min_ess = lv->min_ess < 0.0 || ess < lv->min_ess ? ess : lv->min_ess;
+    }
+    return 0;
+}
+
+/* A sampler of p from speed v0, without running resistance, stops without
+ * end counted as infinitely long. */
+static int sampler_at(ctx *c, double v0, bc__mc_sampler *smp)
+{
+    bc_mc_params pp = c->p;
+    pp.v0_mps = v0;
+    int rc = bc__mc_sampler_init(smp, c->t, &pp, 1);
+    smp->etime_infinite = 1;
+    return rc;
+}
+
+/* The importance-sampled bounds of level `level`: per band of speeds, the
+ * cross-entropy proposal at its highest speed toward the target quantile,
+ * then n_importance trains from the band's speeds. */
+static int importance_bounds(ctx *c, int level, bc_mc_derivation *info)
+{
+    int q_lo = 0, b = 0;
+    while (q_lo < c->nq) {
+        int q_hi = q_lo + 1;
+        double top = bc_kmh_to_mps(BC_MC_DERIVE_BAND0_KMH);
+        while (top < c->v0[q_lo] * (1.0 - 1e-12))
+            top *= 2.0;
+        while (q_hi < c->nq && c->v0[q_hi] <= top * (1.0 + 1e-12))
+            q_hi++;
+        bc__mc_sampler smp;
+        int rc = sampler_at(c, c->v0[q_hi - 1], &smp);
+        if (rc < 0)
+            return rc;
+        smp.p.seed = derive_seed(c->dp->seed, level, 512 + b);
+        bc__mc_tilt tilt;
+        bc__mc_tilt_init(&smp, &tilt);
+        int stages = 0, conv = 0;
+        rc = bc__mc_cross_entropy(&smp, c->dp->pilot_runs, 0.0, info->level[level].target_p, &tilt,
+                                  &stages, &conv);
+        if (rc == 0)
+            rc = simulate(c, &smp, &tilt, level, 1 + b, c->dp->n_importance, q_lo, q_hi);
+        if (rc == 0)
+            rc = bounds(c, level, c->dp->n_importance, q_lo, q_hi, 1, info);
+        bc__mc_sampler_free(&smp);
+        if (rc < 0)
+            return rc;
+        if (stages > info->level[level].ce_stages)
+            info->level[level].ce_stages = stages;
+        q_lo = q_hi;
+        b++;
+    }
+    return 0;
+}
+
+static void free_ctx(ctx *c)
+{
+    for (int q = 0; q < c->nq; q++)
+        bc_gamma_draw_destroy(c->draws[q]);
+    free(c->d);
+    free(c->lw);
+    free(c->scratch);
+}
+
+static int init_ctx(ctx *c, const bc_train *t, const bc_mc_params *p, const bc_mc_derive_params *dp)
+{
+    memset(c, 0, sizeof *c);
+    c->t = t;
+    c->p = *p;
+    c->dp = dp;
+    c->nq = speeds(dp->v_max_mps, c->v0);
+    const long n = dp->n_plain > dp->n_importance ? dp->n_plain : dp->n_importance;
+    c->d = malloc((size_t)n * (size_t)c->nq * sizeof *c->d);
+    c->lw = malloc((size_t)n * sizeof *c->lw);
+    c->scratch = malloc((size_t)n * 2 * sizeof *c->scratch);
+    if (!c->d || !c->lw || !c->scratch)
+        return -ENOMEM;
+    if (!p->friction)
+        return 0;
+    bc_gamma_physics_params gp;
+    bc_gamma_physics_params_default(&gp);
+    gp.correlation = p->correlation;
+    gp.dt_s = p->dt_s;
+    for (int q = 0; q < c->nq; q++) {
+        int rc = bc_gamma_draw_create(t, &gp, c->v0[q], &c->draws[q]);
+        if (rc < 0)
+            return rc;
+    }
+    return 0;
+}
+
+int bc_mc_derive_gamma(const bc_train *t, const bc_mc_params *p, const bc_mc_derive_params *dp,
+                       bc_gamma_physics *ret_model, bc_mc_derivation *ret_info)
+{
+    if (!t || !p || !dp || !ret_model || !params_ok(dp))
+        return -EINVAL;
+    bc_mc_params pp = *p; /* v0, runs and seed are the derivation's */
+    pp.v0_mps = dp->v_max_mps;
+    pp.n_runs = dp->n_plain;
+    pp.seed = dp->seed;
+    if (bc__mc_params_check(&pp) < 0 || pp.mode != BC_BRAKE_EMERGENCY)
+        return -EINVAL;
+    p = &pp;
+    bc_mc_derivation *info = calloc(1, sizeof *info);
+    bc_gamma_physics *g = malloc(sizeof *g);
+    ctx c;
+    int rc = info && g ? init_ctx(&c, t, p, dp) : -ENOMEM;
+    const unsigned mask = dp->levels ? dp->levels : (1u << BC_GAMMA_LEVELS) - 1u;
+    if (rc == 0) {
+        bc_gamma_physics_params gp;
+        bc_gamma_physics_params_default(&gp);
+        gp.v_max_mps = dp->v_max_mps;
+        gp.correlation = p->correlation;
+        gp.dt_s = p->dt_s;
+        rc = bc_gamma_physics_derive(t, &gp, g);
+    }
+    if (rc == 0) {
+        info->n_speeds = c.nq;
+        memcpy(info->v0_mps, c.v0, sizeof c.v0);
+        for (int l = 0; l < BC_GAMMA_LEVELS; l++) {
+            bc_mc_derive_level *lv = &info->level[l];
+            lv->derived = (mask >> l) & 1u;
+            lv->target_p = dp->target_fraction * (l == 0 ? 0.5 : pow(10.0, -(double)l));
+            lv->method = lv->target_p >= BC_MC_DERIVE_PLAIN_MIN_P ? BC_MC_CHECK_PLAIN
+                                                                  : BC_MC_CHECK_IMPORTANCE;
+            lv->n_trains = lv->method == BC_MC_CHECK_PLAIN ? dp->n_plain : dp->n_importance;
+            lv->min_hits = -1;
+            lv->min_ess = -1.0;
+        }
+    }
+    /* the plain levels share one sample (stream of level 0) */
+    int plain = 0;
+    for (int l = 0; l < BC_GAMMA_LEVELS && rc == 0; l++)
+        plain |= info->level[l].derived && info->level[l].method == BC_MC_CHECK_PLAIN;
+    if (plain && rc == 0) {
+        bc__mc_sampler smp;
+        rc = sampler_at(&c, c.v0[c.nq - 1], &smp);
+        if (rc == 0)
+            rc = simulate(&c, &smp, NULL, 0, 0, dp->n_plain, 0, c.nq);
+        bc__mc_sampler_free(&smp);
+    }
+    for (int l = 0; l < BC_GAMMA_LEVELS && rc == 0; l++) {
+        const bc_mc_derive_level *lv = &info->level[l];
+        if (lv->derived && lv->method == BC_MC_CHECK_PLAIN)
+            rc = bounds(&c, l, dp->n_plain, 0, c.nq, 0, info);
+    }
+    for (int l = 0; l < BC_GAMMA_LEVELS && rc == 0; l++) {
+        const bc_mc_derive_level *lv = &info->level[l];
+        if (lv->derived && lv->method == BC_MC_CHECK_IMPORTANCE)
+            rc = importance_bounds(&c, l, info);
+    }
+    /* the steps, non-increasing in the level; distances */
+    for (int l = 0; l < BC_GAMMA_LEVELS && rc == 0; l++) {
+        bc_mc_derive_level *lv = &info->level[l];
+        for (int q = 0; q < c.nq && rc == 0; q++)
+            rc = bc_gamma_step_distance_m(&g->emergency, &g->kdry_rst[l], c.v0[q],
+                                          &info->friction_m[l][q]);
+        if (lv->derived) {
+            fit_kdry(&g->emergency, c.v0, info->bound_m[l], c.nq, &g->kdry_rst[l]);
+            g->kdry_extrapolated[l] = false;
+        }
+        for (int j = 0; l > 0 && j < g->kdry_rst[l].n; j++)
+            g->kdry_rst[l].value[j] = fmin(g->kdry_rst[l].value[j], g->kdry_rst[l - 1].value[j]);
+    }
+    for (int l = 0; l < BC_GAMMA_LEVELS && rc == 0; l++) {
+        bc_mc_derive_level *lv = &info->level[l];
+        double least = INFINITY;
+        for (int q = 0; q < c.nq && rc == 0; q++) {
+            rc = bc_gamma_step_distance_m(&g->emergency, &g->kdry_rst[l], c.v0[q],
+                                          &info->model_m[l][q]);
+            if (lv->derived && info->model_m[l][q] - info->bound_m[l][q] < least) {
+                least = info->model_m[l][q] - info->bound_m[l][q];
+                lv->binding_speed = q;
+            }
+        }
+    }
+    if (rc == 0) {
+        *ret_model = *g;
+        if (ret_info)
+            *ret_info = *info;
+    }
+    if (info && g)
+        free_ctx(&c);
+    free(g);
+    free(info);
+    return rc;
+}
