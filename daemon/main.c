@@ -10,6 +10,7 @@
 #include "gamma/gamma_physics.h"
 #include "io/scenario.h"
 #include "io/train_file.h"
+#include "montecarlo/montecarlo.h"
 #include "platform/notify.h"
 
 #define EXIT_USAGE 2
@@ -116,11 +117,9 @@ static int apply_train_file(const bc_daemon_config *cfg, bc_scenario *sc, bc_tra
                 cfg->train_file_path, pct);
         goto out;
     }
-    bc_gamma_physics_params p;
-    bc_gamma_physics_params_default(&p);
-    p.v_max_mps = sc->train.max_speed_mps;
-    p.seed = 1;
-    rc = bc_gamma_physics_derive(t, &p, g);
+    /* Kdry_rst at the level from full simulated stops with every source
+     * (docs/margins.md); a preparation step before the cycle starts */
+    rc = bc_mc_deployed_model(t, sc->train.max_speed_mps, level, 2, g, NULL);
     if (rc == 0)
         rc = bc_gamma_physics_apply(g, level, t->length_m, &sc->train);
     if (rc == 0) {

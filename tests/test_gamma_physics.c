@@ -400,10 +400,13 @@ static void adhesion_limited_train_is_refused(void **state)
  * * (1 + 0.01 v)/(1 + 0.05 v) / (31900 kg * (1 + 8/0.375^2/31900)) at
  * v = 20/3.6 m/s = 1.4897 m/s^2, within 0.5 % (the chord sits at the
  * interval's mean speed, 19.75 km/h). The nominal statement holds. */
+static const char *const ade19_no_cv[] = {"vehicles[0].brake.friction.cv=0"};
+
 static void ade19_without_statistics_has_unit_kdry(void **state)
 {
     (void)state;
-    bc_train *t = ref_load_train(ADE19, NULL, 0);
+    /* the shipped file gives its cast iron a spread ("cv"): taken out */
+    bc_train *t = ref_load_train(ADE19, ade19_no_cv, 1);
     bc_gamma_physics_params p = params(80.0, 1000);
     bc_gamma_physics *g = derive_ok(t, &p);
     assert_true(g->flags & BC_GAMMA_NO_STATISTICS);
@@ -437,7 +440,7 @@ static void ade19_without_statistics_has_unit_kdry(void **state)
 static void ade19_with_a_spread_follows_the_normal_law(void **state)
 {
     (void)state;
-    bc_train *t = ref_load_train(ADE19, NULL, 0);
+    bc_train *t = ref_load_train(ADE19, ade19_no_cv, 1);
     bc_gamma_physics_params p = params(80.0, 20000);
     p.cv_no_intervals = 0.05;
     bc_gamma_physics *g = derive_ok(t, &p);
@@ -636,6 +639,24 @@ static void bench_large_run(void **state)
     free(t);
 }
 
+/* The shipped ADE 19 file's "cv" 0.06 (docs/margins.md) is the law's spread
+ * and wins over the caller's cv_no_intervals: Kdry_rst(99 %) = 1 - 2.3263
+ * 0.06 = 0.8604 within 0.005 (as above, Monte Carlo se about 0.0016). */
+static void a_law_cv_in_the_train_file_is_its_spread(void **state)
+{
+    (void)state;
+    bc_train *t = ref_load_train(ADE19, NULL, 0);
+    assert_near(t->friction[t->vehicles[0].friction_law].cv, 0.06, 0.0);
+    bc_gamma_physics_params p = params(80.0, 20000);
+    p.cv_no_intervals = 0.01;
+    bc_gamma_physics *g = derive_ok(t, &p);
+    assert_false(g->flags & BC_GAMMA_NO_STATISTICS);
+    for (int k = 0; k < g->kdry_rst[2].n; k++)
+        assert_near(g->kdry_rst[2].value[k], 1.0 - 2.3263478740 * 0.06, 0.005);
+    free(g);
+    free(t);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -651,6 +672,7 @@ int main(void)
         cmocka_unit_test(adhesion_limited_train_is_refused),
         cmocka_unit_test(ade19_without_statistics_has_unit_kdry),
         cmocka_unit_test(ade19_with_a_spread_follows_the_normal_law),
+        cmocka_unit_test(a_law_cv_in_the_train_file_is_its_spread),
         cmocka_unit_test(bad_inputs_are_rejected),
         cmocka_unit_test(step_distance_is_the_arc_chain),
         cmocka_unit_test(level_index_maps_the_m_nvebcl_levels),

@@ -124,7 +124,7 @@ int bc__gp_law_eval(const bc__gp *g, const bc__gp_law *li, double v_mps, double 
     int rc = bc_friction_law_speed_factor(law, v_mps, BC_FRICTION_MEAN, 0.95, &mean);
     if (rc < 0)
         return rc;
-    double ci = 0.0, res = g->p.cv_no_intervals * mean;
+    double ci = 0.0, res = (law->cv > 0.0 ? law->cv : g->p.cv_no_intervals) * mean;
     if (law->kind == BC_FRICTION_REGRESSION) {
         const bc_friction_fit *f = &law->u.fit;
         const double dv = v_mps - f->v_mean_mps;
@@ -200,7 +200,7 @@ static int gp_laws(bc__gp *g)
             }
             if (L->intervals && L->dof > 0)
                 g->tail_dof = fmin(g->tail_dof, (double)L->dof);
-            if (L->intervals || g->p.cv_no_intervals > 0.0)
+            if (L->intervals || g->p.cv_no_intervals > 0.0 || law->cv > 0.0)
                 g->any_stats = 1;
             if (L->mean_basis)
                 g->has_mean = 1;

@@ -413,16 +413,17 @@ static int read_law(parser *p, json_t *o, bc_friction_law *law)
 {
     static const char *const all[] = {
         "law",        "basis",  "scale",      "k1",  "k2_s_per_m", "k3_s_per_m", "k4_per_bar",
-        "k5_per_bar", "points", "confidence", "dof", "rows",       "mu"};
+        "k5_per_bar", "points", "confidence", "dof", "rows",       "mu",        "cv"};
     static const char *const names[] = {"cast-iron", "regression", "table", "constant"};
     static const bc_friction_kind kinds[] = {BC_FRICTION_CAST_IRON, BC_FRICTION_REGRESSION,
                                              BC_FRICTION_TABLE, BC_FRICTION_CONSTANT};
     static const char *const bases[] = {"instantaneous", "mean-by-initial-speed"};
     static const char *const cast[] = {"law",        "basis",      "scale",      "k1",
-                                       "k2_s_per_m", "k3_s_per_m", "k4_per_bar", "k5_per_bar"};
+                                       "k2_s_per_m", "k3_s_per_m", "k4_per_bar", "k5_per_bar",
+                                       "cv"};
     static const char *const regr[] = {"law", "basis", "scale", "points"};
     static const char *const table[] = {"law", "basis", "scale", "confidence", "dof", "rows"};
-    static const char *const constant[] = {"law", "basis", "scale", "mu"};
+    static const char *const constant[] = {"law", "basis", "scale", "mu", "cv"};
     bc__jctx *c = p->c;
     int kind = 0, basis = 0;
     TRY(bc__jcheck_keys(c, o, all, N(all), NULL));
@@ -437,6 +438,8 @@ static int read_law(parser *p, json_t *o, bc_friction_law *law)
     law->basis = basis ? BC_MU_MEAN_BY_INITIAL_SPEED : BC_MU_INSTANTANEOUS;
     law->scale = 1;
     TRY(num(p, o, "scale", RANGE(0.1, 3), 0, &law->scale));
+    if (!statistical) /* laws without intervals: an optional relative spread */
+        TRY(num(p, o, "cv", RANGE(0, 0.5), 0, &law->cv));
     switch (law->kind) {
     case BC_FRICTION_CAST_IRON: {
         bc_cast_iron *ci = &law->u.cast_iron;
@@ -719,7 +722,8 @@ static int read_train(parser *p, json_t *doc)
 {
     static const char *const keys[] = {"format",        "name",       "source",
                                        "brake_pipe",    "resistance", "adhesion",
-                                       "friction_laws", "vehicles",   "effects"};
+                                       "friction_laws", "vehicles",   "effects",
+                                       "max_speed_kmh"};
     static const char *const res_keys[] = {"davis"};
     bc__jctx *c = p->c;
     bc_train *t = p->t;
@@ -736,6 +740,9 @@ static int read_train(parser *p, json_t *doc)
     TRY(bc__jget_string(c, doc, "name", 1, NAME_BYTES, 1, &s));
     memcpy(t->name, s, strlen(s) + 1);
     TRY(bc__jget_string(c, doc, "source", 0, 0, 0, &s));
+    double vmax_kmh = 0.0;
+    TRY(num(p, doc, "max_speed_kmh", RANGE_OPEN(0, 500, 1, 0), 0, &vmax_kmh));
+    t->max_speed_mps = vmax_kmh / 3.6;
 
     t->pipe = bc_pipe_default();
     rc = enter(p, doc, "brake_pipe", 0, "an object {\"propagation_mps\", ...}", &o, &mark);

@@ -278,3 +278,62 @@ int bc_mc_check_curve(const bc_train *t, const bc_mc_params *p, const bc_mc_chec
     bc__mc_sampler_free(&smp);
     return rc;
 }
+
+int bc_mc_check_model(const bc_train *t, const bc_mc_params *p, const bc_mc_check_params *cp,
+                      const double *v0_mps, int n, bc_mc_check_sweep *ret)
+{
+    if (!t || !p || !cp || !ret || n < 0 || n > BC_MC_DERIVE_MAX_SPEEDS || (n > 0 && !v0_mps) ||
+        cp->level < 0 || cp->level >= BC_GAMMA_LEVELS)
+        return -EINVAL;
+    const double v_max = cp->curve_v_max_mps > 0.0 ? cp->curve_v_max_mps : t->max_speed_mps;
+    if (!(v_max > 0.0))
+        return -EINVAL;
+    bc_mc_check_sweep *out = calloc(1, sizeof *out);
+    bc_gamma_physics *g = malloc(sizeof *g);
+    bc_mc_derivation *info = malloc(sizeof *info);
+    int rc = out && g && info ? 0 : -ENOMEM;
+    if (rc == 0) {
+        out->v_max_mps = v_max;
+        if (n == 0) {
+            out->n_speeds = bc__mc_speeds(v_max, out->v0_mps);
+        } else {
+            out->n_speeds = n;
+            for (int q = 0; q < n; q++) {
+                if (!(v0_mps[q] > 0.0 && v0_mps[q] <= v_max * (1.0 + 1e-12)))
+                    rc = -EINVAL;
+                out->v0_mps[q] = v0_mps[q];
+            }
+        }
+    }
+    if (rc == 0)
+        rc = bc_mc_deployed_model(t, v_max, cp->level, p->n_threads, g, info);
+    if (rc == 0)
+        out->derivation = info->level[cp->level];
+    if (out)
+        out->holds = 1;
+    double worst = -1.0;
+    for (int q = 0; q < out->n_speeds && rc == 0; q++) {
+        bc_mc_params pq = *p;
+        pq.v0_mps = out->v0_mps[q];
+        bc_mc_check_params cq = *cp;
+        rc = bc_gamma_step_distance_m(&g->emergency, &g->kdry_rst[cp->level], pq.v0_mps,
+                                      &cq.curve_m);
+        if (rc == 0)
+            rc = bc_mc_check_curve(t, &pq, &cq, &out->check[q]);
+        if (rc < 0)
+            break;
+        const bc_mc_check *c = &out->check[q];
+        const double share = c->degenerate ? INFINITY : c->exceed_upper / (1.0 - c->confidence);
+        if (share > worst) {
+            worst = share;
+            out->worst = q;
+        }
+        out->holds &= c->holds;
+    }
+    if (rc == 0)
+        *ret = *out;
+    free(info);
+    free(g);
+    free(out);
+    return rc;
+}

@@ -107,9 +107,7 @@ static double upper_bound_quantile(const double *d, size_t stride, const double 
     return k < n ? s[k].d : s[n - 1].d;
 }
 
-/* The speeds: every 5 km/h from BC_MC_DERIVE_V_MIN_KMH up to v_max, and
- * v_max. */
-static int speeds(double v_max, double *v0)
+int bc__mc_speeds(double v_max, double *v0)
 {
     int n = 0;
     for (int k = (int)(BC_MC_DERIVE_V_MIN_KMH / 5.0); n < BC_MC_DERIVE_MAX_SPEEDS - 1; k++) {
@@ -324,7 +322,7 @@ static int init_ctx(ctx *c, const bc_train *t, const bc_mc_params *p, const bc_m
     c->t = t;
     c->p = *p;
     c->dp = dp;
-    c->nq = speeds(dp->v_max_mps, c->v0);
+    c->nq = bc__mc_speeds(dp->v_max_mps, c->v0);
     const long n = dp->n_plain > dp->n_importance ? dp->n_plain : dp->n_importance;
     c->d = malloc((size_t)n * (size_t)c->nq * sizeof *c->d);
     c->lw = malloc((size_t)n * sizeof *c->lw);
@@ -370,6 +368,8 @@ int bc_mc_derive_gamma(const bc_train *t, const bc_mc_params *p, const bc_mc_der
         gp.dt_s = p->dt_s;
         rc = bc_gamma_physics_derive(t, &gp, g);
     }
+    if (rc == 0 && p->friction && (g->flags & BC_GAMMA_NO_STATISTICS))
+        rc = -ENODATA;
     if (rc == 0) {
         info->n_speeds = c.nq;
         memcpy(info->v0_mps, c.v0, sizeof c.v0);
@@ -440,4 +440,19 @@ int bc_mc_derive_gamma(const bc_train *t, const bc_mc_params *p, const bc_mc_der
     free(g);
     free(info);
     return rc;
+}
+
+int bc_mc_deployed_model(const bc_train *t, double v_max_mps, int level, int n_threads,
+                         bc_gamma_physics *ret_model, bc_mc_derivation *ret_info)
+{
+    if (level < 0 || level >= BC_GAMMA_LEVELS || n_threads < 1 || n_threads > BC_MC_MAX_THREADS)
+        return -EINVAL;
+    bc_mc_params p;
+    bc_mc_params_default(&p);
+    p.n_threads = n_threads;
+    bc_mc_derive_params dp;
+    bc_mc_derive_params_default(&dp);
+    dp.v_max_mps = v_max_mps;
+    dp.levels = 1u << level;
+    return bc_mc_derive_gamma(t, &p, &dp, ret_model, ret_info);
 }

@@ -102,6 +102,12 @@ int bc__mc_cross_entropy(const bc__mc_sampler *s, long pilot_runs, double curve,
 double bc__mc_tail_quantile(const double *d, size_t stride, const double *lw, long n, double p,
                             double *scratch);
 
+/* The speeds of a derivation or check on [0, v_max] into v0 (room for
+ * BC_MC_DERIVE_MAX_SPEEDS): every 5 km/h from BC_MC_DERIVE_V_MIN_KMH to
+ * v_max, and v_max; v_max alone below BC_MC_DERIVE_V_MIN_KMH. Returns
+ * their number. */
+int bc__mc_speeds(double v_max, double *v0);
+
 /* The standard normal quantile of p in (0.5, 1). */
 double bc__mc_normal_upper_quantile(double p);
 

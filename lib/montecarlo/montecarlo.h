@@ -232,7 +232,8 @@ double bc_mc_clopper_pearson_upper(long k, long n, double conf);
  * speed band at the band's highest speed toward the target quantile;
  * normal bound p + z se). The bands double: up to BC_MC_DERIVE_BAND0_KMH,
  * to twice that, four times, ... (the failure directions of slow stops,
- * where the build-up weighs more, differ from those of fast ones). No tail extrapolation: a level whose bound rests
+ * where the build-up weighs more, differ from those of fast ones). No tail
+ * extrapolation: a level whose bound rests
  * on fewer than BC_MC_IS_MIN_HITS stops or an effective number below
  * BC_MC_IS_MIN_ESS fails (-ERANGE). */
 #define BC_MC_DERIVE_MAX_SPEEDS 101
@@ -288,5 +289,36 @@ typedef struct bc_mc_derivation {
  * trains, each simulated from the band's speeds. */
 int bc_mc_derive_gamma(const bc_train *t, const bc_mc_params *p, const bc_mc_derive_params *dp,
                        bc_gamma_physics *ret_model, bc_mc_derivation *ret_info);
+
+/* The model a train's onboard uses (bcurve curves --train, brakecurved):
+ * bc_mc_derive_gamma with the default sources (bc_mc_params_default), on
+ * [0, v_max], at level index `level` only (the others keep the friction
+ * derivation, docs/margins.md), n_threads threads. Returns as
+ * bc_mc_derive_gamma, and -ENODATA for a train without friction
+ * statistics (no law with intervals or a "cv"): its curve would state no
+ * friction margin at all. */
+int bc_mc_deployed_model(const bc_train *t, double v_max_mps, int level, int n_threads,
+                         bc_gamma_physics *ret_model, bc_mc_derivation *ret_info);
+
+/* The check of the deployed model over the train's speed range: the model
+ * of bc_mc_deployed_model for v_max = cp->curve_v_max_mps (0: the train's
+ * max_speed_mps) at cp->level, checked by bc_mc_check_curve (p's sources,
+ * seed, runs, threads; the model's distance as curve_m) from each speed:
+ * v0[0..n-1] (each in (0, v_max]), or with n = 0 every 5 km/h from
+ * BC_MC_DERIVE_V_MIN_KMH to v_max and v_max. */
+typedef struct bc_mc_check_sweep {
+    double v_max_mps;
+    int n_speeds;
+    double v0_mps[BC_MC_DERIVE_MAX_SPEEDS];
+    bc_mc_check check[BC_MC_DERIVE_MAX_SPEEDS];
+    int worst;                     /* the speed whose bound is the largest share of 1 - c */
+    int holds;                     /* the check holds at every speed */
+    bc_mc_derive_level derivation; /* of the level checked */
+} bc_mc_check_sweep;
+
+/* Returns 0, -EINVAL (no v_max, a speed outside (0, v_max], more than
+ * BC_MC_DERIVE_MAX_SPEEDS), bc_mc_deployed_model's or a check's error. */
+int bc_mc_check_model(const bc_train *t, const bc_mc_params *p, const bc_mc_check_params *cp,
+                      const double *v0_mps, int n, bc_mc_check_sweep *ret);
 
 #endif

@@ -110,6 +110,8 @@ typedef struct bc_friction_law {
     bc_friction_kind kind;
     bc_mu_basis basis; /* cast iron is always instantaneous */
     double scale;      /* multiplies every value (s_mu of MODEL.md) */
+    double cv;         /* laws without intervals: relative standard deviation of
+                          one vehicle's friction (train file "cv"); 0: none */
     union {
         bc_cast_iron cast_iron;
         bc_friction_fit fit;

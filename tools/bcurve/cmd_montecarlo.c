@@ -106,9 +106,37 @@ typedef struct mc_args {
     bc_mc_source source[BC_MC_SOURCES];
     int check, have_confidence, level;
     double confidence, curve_v_max_kmh;
+    int n_check_speeds;
+    double check_speeds_kmh[BC_MC_DERIVE_MAX_SPEEDS];
     bc_mc_check_method method;
     long pilot_runs;
 } mc_args;
+
+/* --check-speeds-kmh LIST: comma-separated speeds in (0, 500] km/h. */
+static int parse_speed_list(const char *val, mc_args *a)
+{
+    a->n_check_speeds = 0;
+    const char *p = val;
+    while (*p) {
+        char *end;
+        double v = strtod(p, &end);
+        if (end == p || !(v > 0.0 && v <= 500.0) || (*end && *end != ',') ||
+            a->n_check_speeds == BC_MC_DERIVE_MAX_SPEEDS) {
+            bc_args_error(CMD,
+                          "--check-speeds-kmh: '%s' is not a list of at most %d speeds in "
+                          "(0, 500] km/h",
+                          val, BC_MC_DERIVE_MAX_SPEEDS);
+            return -1;
+        }
+        a->check_speeds_kmh[a->n_check_speeds++] = v;
+        p = *end ? end + 1 : end;
+    }
+    if (a->n_check_speeds == 0) {
+        bc_args_error(CMD, "--check-speeds-kmh: empty list");
+        return -1;
+    }
+    return 0;
+}
 
 /* --sources LIST: 0, or -1 after a one-line error. Sources not listed are
  * off (cv 0); listed ones keep their spread (default or --SRC-cv). */
@@ -255,6 +283,9 @@ static int parse_args(int argc, char **argv, mc_args *a)
             if (m < 0 || bc_args_number_in(CMD, "--curve-v-max-kmh", val, 1e-3, 500.0,
                                            &a->curve_v_max_kmh) < 0)
                 return -1;
+        } else if ((m = BC_ARGS_OPT("--check-speeds-kmh")) != 0) {
+            if (m < 0 || parse_speed_list(val, a) < 0)
+                return -1;
         } else if ((m = BC_ARGS_OPT("--train")) != 0) {
             if (m < 0)
                 return -1;
@@ -319,11 +350,6 @@ static int parse_args(int argc, char **argv, mc_args *a)
     if (a->check && a->mode != BC_BRAKE_EMERGENCY) {
         bc_args_error(CMD, "--check-curve: the derived model bounds emergency stops; use "
                            "--brake emergency");
-        return -1;
-    }
-    if (a->check && a->curve_v_max_kmh > 0.0 && a->curve_v_max_kmh < a->v0_kmh) {
-        bc_args_error(CMD, "--curve-v-max-kmh: %g is below --v0-kmh %g", a->curve_v_max_kmh,
-                      a->v0_kmh);
         return -1;
     }
     if (!a->check && (a->have_confidence || a->method != BC_MC_CHECK_AUTO)) {
@@ -452,8 +478,35 @@ static json_t *check_json(const bc_mc_check *c)
     return o;
 }
 
+static json_t *sweep_json(const bc_mc_check_sweep *w)
+{
+    json_t *o = check_json(&w->check[w->worst]);
+    json_object_set_new(o, "v_max_kmh", json_real(bc_mps_to_kmh(w->v_max_mps)));
+    json_object_set_new(o, "worst_v0_kmh", json_real(bc_mps_to_kmh(w->v0_mps[w->worst])));
+    json_object_set_new(o, "holds_at_every_speed", json_boolean(w->holds));
+    const bc_mc_derive_level *dl = &w->derivation;
+    json_object_set_new(o, "derivation",
+                        json_pack("{s:s, s:f, s:I, s:I, s:f, s:s}", "method",
+                                  bc_mc_check_method_name(dl->method), "target_exceed_p",
+                                  dl->target_p, "trains", (json_int_t)dl->n_trains,
+                                  "min_stops_beyond", (json_int_t)dl->min_hits, "min_ess",
+                                  dl->min_ess, "sources", "all (defaults)"));
+    json_t *sp = json_array();
+    for (int q = 0; q < w->n_speeds; q++) {
+        const bc_mc_check *c = &w->check[q];
+        json_array_append_new(sp, json_pack("{s:f, s:f, s:f, s:f, s:f, s:s, s:b, s:b}", "v0_kmh",
+                                            bc_mps_to_kmh(w->v0_mps[q]), "curve_m", c->curve_m,
+                                            "exceed_p", c->exceed_p, "exceed_se", c->exceed_se,
+                                            "exceed_upper", c->exceed_upper, "method",
+                                            bc_mc_check_method_name(c->method), "degenerate",
+                                            c->degenerate, "holds", c->holds));
+    }
+    json_object_set_new(o, "speeds", sp);
+    return o;
+}
+
 static json_t *result_json(const mc_args *a, const bc_train *t, const bc_mc_result *r,
-                           const bc_mc_check *c)
+                           const bc_mc_check_sweep *c)
 {
     json_t *q = json_object(), *ci = json_object(), *se = json_object();
     for (int k = 0; k < r->n_quantiles; k++) {
@@ -483,7 +536,7 @@ static json_t *result_json(const mc_args *a, const bc_train *t, const bc_mc_resu
     json_object_set_new(o, "dt_s", json_real(a->dt_s));
     json_object_set_new(o, "sources", sources_json(a));
     if (c)
-        json_object_set_new(o, "check", check_json(c));
+        json_object_set_new(o, "check", sweep_json(c));
     return o;
 }
 
@@ -519,6 +572,24 @@ static void print_check(const bc_mc_check *c)
     printf("curve %s\n", c->holds ? "holds" : "not shown to hold");
 }
 
+static void print_sweep(const bc_mc_check_sweep *w)
+{
+    const bc_mc_derive_level *dl = &w->derivation;
+    printf("model derived for v_max %g km/h from full simulated stops (every source, %s "
+           "sampling, %ld trains, target exceedance %.3g at a one-sided 95 %% bound)\n",
+           bc_mps_to_kmh(w->v_max_mps), bc_mc_check_method_name(dl->method), dl->n_trains,
+           dl->target_p);
+    for (int q = 0; q < w->n_speeds; q++) {
+        const bc_mc_check *c = &w->check[q];
+        printf("  from %6.1f km/h: model %8.2f m, P(stop > curve) %.4g, bound %.4g%s\n",
+               bc_mps_to_kmh(w->v0_mps[q]), c->curve_m, c->exceed_p, c->exceed_upper,
+               c->holds ? "" : (c->degenerate ? "  DEGENERATE" : "  EXCEEDS"));
+    }
+    printf("worst speed %g km/h:\n", bc_mps_to_kmh(w->v0_mps[w->worst]));
+    print_check(&w->check[w->worst]);
+    printf("the curve %s at every speed checked\n", w->holds ? "holds" : "is not shown to hold");
+}
+
 int bc_cmd_montecarlo(int argc, char **argv)
 {
     mc_args a;
@@ -527,6 +598,7 @@ int bc_cmd_montecarlo(int argc, char **argv)
         return rc > 0 ? BC_EXIT_OK : BC_EXIT_USAGE;
     char err[512];
     int exit_code = BC_EXIT_FAILURE;
+    bc_mc_check_sweep *c = NULL;
     bc_train *t = malloc(sizeof *t);
     double *d = malloc((size_t)a.runs * sizeof *d);
     if (!t || !d) {
@@ -550,7 +622,18 @@ int bc_cmd_montecarlo(int argc, char **argv)
     p.friction = a.friction;
     memcpy(p.source, a.source, sizeof p.source);
     bc_mc_result r;
-    bc_mc_check c;
+    c = a.check ? malloc(sizeof *c) : NULL;
+    if (a.check && !c) {
+        bc_args_error(CMD, "out of memory");
+        goto out;
+    }
+    if (a.check && !(a.curve_v_max_kmh > 0.0) && !(t->max_speed_mps > 0.0)) {
+        bc_args_error(CMD,
+                      "--check-curve: %s has no max_speed_kmh; give the speed the model must "
+                      "cover with --curve-v-max-kmh",
+                      a.train_path);
+        goto out;
+    }
     rc = bc_mc_run(t, &p, d, &r);
     if (rc == 0 && a.check) {
         bc_mc_check_params cp;
@@ -559,12 +642,31 @@ int bc_cmd_montecarlo(int argc, char **argv)
         cp.method = a.method;
         cp.pilot_runs = a.pilot_runs;
         cp.curve_v_max_mps = bc_kmh_to_mps(a.curve_v_max_kmh);
-        rc = bc_mc_check_curve(t, &p, &cp, &c);
+        double v0[BC_MC_DERIVE_MAX_SPEEDS];
+        for (int q = 0; q < a.n_check_speeds; q++)
+            v0[q] = bc_kmh_to_mps(a.check_speeds_kmh[q]);
+        rc = bc_mc_check_model(t, &p, &cp, v0, a.n_check_speeds, c);
         if (rc == -EDOM) {
             bc_args_error(CMD,
                           "%s: no gamma model can be derived from the friction (-EDOM: "
                           "adhesion reached at mean friction or no deceleration)",
                           a.train_path);
+            goto out;
+        } else if (rc == -ENODATA) {
+            bc_args_error(CMD,
+                          "%s: no friction statistics (no law with intervals or a \"cv\"): the "
+                          "derived curve would state no friction margin; give the law a spread "
+                          "(docs/train-file.md)",
+                          a.train_path);
+            goto out;
+        } else if (rc == -ERANGE) {
+            bc_args_error(CMD, "%s: the derivation has too few simulated stops beyond a level",
+                          a.train_path);
+            goto out;
+        } else if (rc == -EINVAL) {
+            bc_args_error(CMD, "--check-speeds-kmh: a speed above the model's v_max %g km/h",
+                          a.curve_v_max_kmh > 0.0 ? a.curve_v_max_kmh
+                                                  : bc_mps_to_kmh(t->max_speed_mps));
             goto out;
         }
     }
@@ -586,7 +688,7 @@ int bc_cmd_montecarlo(int argc, char **argv)
         goto out;
     }
     if (a.json) {
-        json_t *o = result_json(&a, t, &r, a.check ? &c : NULL);
+        json_t *o = result_json(&a, t, &r, c);
         char *text = json_dumps(o, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(10));
         json_decref(o);
         if (!text) {
@@ -598,10 +700,11 @@ int bc_cmd_montecarlo(int argc, char **argv)
     } else {
         print_text(&a, t, &r);
         if (a.check)
-            print_check(&c);
+            print_sweep(c);
     }
-    exit_code = a.check && !c.holds ? EXIT_NOT_SHOWN : BC_EXIT_OK;
+    exit_code = a.check && !c->holds ? EXIT_NOT_SHOWN : BC_EXIT_OK;
 out:
+    free(c);
     free(d);
     free(t);
     return exit_code;

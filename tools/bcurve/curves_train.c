@@ -10,10 +10,12 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "args.h"
 #include "curves_table.h"
 #include "io/train_file.h"
+#include "montecarlo/montecarlo.h"
 #include "physics/units.h"
 
 #define CMD "curves"
@@ -99,6 +101,13 @@ static int derive_error(const char *train_path, double v_max_kmh, int rc)
         break;
     case -ENOMEM:
         why = "out of memory";
+        break;
+    case -ENODATA:
+        why = "no friction law has statistics (intervals or a \"cv\"): no friction margin "
+              "could be stated (docs/train-file.md)";
+        break;
+    case -ERANGE:
+        why = "too few simulated stops beyond the level to bound it";
         break;
     default:
         why = strerror(rc < 0 ? -rc : rc);
@@ -195,7 +204,16 @@ int bc__curves_train_apply(const char *scenario_path, curves_train *ct, bc_scena
     bc_gamma_physics_params_default(&ct->params);
     ct->params.v_max_mps = tr->max_speed_mps;
     ct->params.seed = BC__CURVES_TRAIN_SEED;
-    rc = bc_gamma_physics_derive(t, &ct->params, &ct->model);
+    /* the model the onboard uses: Kdry_rst at the level from full simulated
+     * stops with every source (docs/margins.md) */
+    bc_mc_derivation *info = malloc(sizeof *info);
+    long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+    rc = info ? bc_mc_deployed_model(t, tr->max_speed_mps, ct->level,
+                                     ncpu < 1 ? 1 : (ncpu > 16 ? 16 : (int)ncpu), &ct->model, info)
+              : -ENOMEM;
+    if (rc == 0)
+        ct->derivation = info->level[ct->level];
+    free(info);
     ct->length_m = t->length_m;
     free(t);
     if (rc < 0)
@@ -276,6 +294,9 @@ void bc__curves_train_write_json(FILE *out, const curves_train *ct)
     fputs(",\"confidence_level_pct\":", out);
     bc__curves_json_number(out, level_pct[ct->level]);
     fprintf(out, ",\"kdry_extrapolated\":%s", g->kdry_extrapolated[ct->level] ? "true" : "false");
+    fprintf(out, ",\"kdry_method\":\"%s\",\"kdry_target_exceed_p\":",
+            bc_mc_check_method_name(ct->derivation.method));
+    bc__curves_json_number(out, ct->derivation.target_p);
     /* train.gamma of a scenario file, as used */
     fprintf(out,
             ",\n\"gamma\":{\"brake_position\":\"%s\",\"emergency\":", position_names[ct->position]);

@@ -12,6 +12,7 @@
 
 #include "etcs/model.h"
 #include "gamma/gamma_physics.h"
+#include "montecarlo/montecarlo.h"
 
 #define BC__CURVES_MAX_SETS 64
 /* The derivation's fixed seed (documented in `bcurve curves --help`). */
@@ -26,6 +27,7 @@ typedef struct curves_train {
     /* set by bc__curves_train_apply */
     bc_gamma_physics_params params;
     bc_gamma_physics model;
+    bc_mc_derive_level derivation; /* how Kdry_rst at the level was derived */
     bc_brake_position position;
     double length_m;
 } curves_train;
