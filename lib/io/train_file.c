@@ -413,14 +413,13 @@ static int read_law(parser *p, json_t *o, bc_friction_law *law)
 {
     static const char *const all[] = {
         "law",        "basis",  "scale",      "k1",  "k2_s_per_m", "k3_s_per_m", "k4_per_bar",
-        "k5_per_bar", "points", "confidence", "dof", "rows",       "mu",        "cv"};
+        "k5_per_bar", "points", "confidence", "dof", "rows",       "mu",         "cv"};
     static const char *const names[] = {"cast-iron", "regression", "table", "constant"};
     static const bc_friction_kind kinds[] = {BC_FRICTION_CAST_IRON, BC_FRICTION_REGRESSION,
                                              BC_FRICTION_TABLE, BC_FRICTION_CONSTANT};
     static const char *const bases[] = {"instantaneous", "mean-by-initial-speed"};
-    static const char *const cast[] = {"law",        "basis",      "scale",      "k1",
-                                       "k2_s_per_m", "k3_s_per_m", "k4_per_bar", "k5_per_bar",
-                                       "cv"};
+    static const char *const cast[] = {"law",        "basis",      "scale",      "k1", "k2_s_per_m",
+                                       "k3_s_per_m", "k4_per_bar", "k5_per_bar", "cv"};
     static const char *const regr[] = {"law", "basis", "scale", "points"};
     static const char *const table[] = {"law", "basis", "scale", "confidence", "dof", "rows"};
     static const char *const constant[] = {"law", "basis", "scale", "mu", "cv"};
@@ -720,10 +719,9 @@ static int read_vehicles(parser *p, json_t *arr)
 
 static int read_train(parser *p, json_t *doc)
 {
-    static const char *const keys[] = {"format",        "name",       "source",
-                                       "brake_pipe",    "resistance", "adhesion",
-                                       "friction_laws", "vehicles",   "effects",
-                                       "max_speed_kmh"};
+    static const char *const keys[] = {"format",     "name",         "source",        "brake_pipe",
+                                       "resistance", "adhesion",     "friction_laws", "vehicles",
+                                       "effects",    "max_speed_kmh"};
     static const char *const res_keys[] = {"davis"};
     bc__jctx *c = p->c;
     bc_train *t = p->t;

@@ -46,8 +46,8 @@ typedef struct bc_train {
     bc_davis davis; /* lumped resistance of the whole train */
     bc_pipe pipe;
     bc_adhesion_model adhesion_model;
-    double adhesion_mu0; /* <= 0: the model's own */
-    bc_effects effects;  /* model terms of diagnosed effects; all 0: none */
+    double adhesion_mu0;  /* <= 0: the model's own */
+    bc_effects effects;   /* model terms of diagnosed effects; all 0: none */
     double max_speed_mps; /* the train's maximum speed (train file); 0: not given */
     /* derived by bc_train_finish */
     double mass_kg;

@@ -119,7 +119,7 @@ KORAIL="$ROOT/sim-feeds/trains/korail-7600-20flat.json"
 ADE19="$ROOT/sim-feeds/trains/ade19.json"
 GCASE="$REF/gamma-frinp.json" # freight_P, max 180 km/h, M_NVEBCL 99.999999, EOA 7000 m, -2..+2 permille
 expect_exit 0 "curves --help (train)" "$BC" curves --help
-for opt in --train --train-set --confidence-level "seed 1" "100000 Monte Carlo draws" "no friction statistics" kdry_extrapolated; do
+for opt in --train --train-set --confidence-level "seed 1" "100000 Monte Carlo draws" "without friction statistics is refused" kdry_extrapolated kdry_method "every uncertainty source"; do
   grep -q -- "$opt" "$TMP/out" || bad "curves --help documents $opt"
 done
 ok "curves --help documents --train, its options, the seed and the warnings"
@@ -173,8 +173,7 @@ expect_exit 0 "KORAIL 50 % again" "$BC" curves "$GCASE" --train "$KORAIL" --conf
 cmp -s "$TMP/out" "$TMP/korail50.csv" && ok "--train is reproducible (fixed seed)" || bad "--train output differs between runs"
 expect_exit 0 "KORAIL 99.9999999 %" "$BC" curves "$GCASE" --train "$KORAIL" --confidence-level 99.9999999
 e9=$(ebd120)
-grep -q "warning: .*Kdry_rst at 99.9999999 % is extrapolated" "$TMP/err" && ok "extrapolated Kdry warning at 99.9999999 %" \
-  || bad "extrapolation warning: $(cat "$TMP/err")"
+if grep -q "extrapolated" "$TMP/err"; then bad "extrapolation warning at 99.9999999 %: $(cat "$TMP/err")"; else ok "no extrapolation at 99.9999999 % (importance-sampled full stops)"; fi
 echo "# KORAIL on gamma-frinp, EBD(120 km/h): 50 % $e50 m, 99.9999999 % $e9 m"
 awk -v a="$e50" -v b="$e9" 'BEGIN { exit !(a > 700 && a < 2500 && b > 700 && b < 2500 && b > a) }' \
   && ok "EBD(120) 50 % $e50 m < 99.9999999 % $e9 m, both in 700..2500 m" || bad "EBD(120): 50 % '$e50', 99.9999999 % '$e9'"
@@ -219,7 +218,8 @@ cat > "$TMP/keys.py" << 'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))
 assert d["format"] == "brakecurve-curves/1" and d["train_file"] == sys.argv[2]
-assert d["confidence_level_pct"] == 99.9999999 and d["kdry_extrapolated"] is True
+assert d["confidence_level_pct"] == 99.9999999 and d["kdry_extrapolated"] is False
+assert d["kdry_method"] == "importance" and abs(d["kdry_target_exceed_p"] - 5e-10) < 1e-15
 g = d["gamma"]
 assert g["brake_position"] == "freight_P" and g["kwet_rst"] == [{"v_from_kmh": 0, "k": 1}]
 assert 1 <= len(g["emergency"]["steps"]) <= 7 and g["emergency"]["steps"][0]["v_from_kmh"] == 0
@@ -246,13 +246,15 @@ else
   echo "# SKIP: python3 not found: EBD against the model's arc chain and the json keys not checked"
 fi
 
-# ADE 19: cast iron, no intervals: Kdry_rst = 1, no confidence can be stated
+# ADE 19: cast iron with the train file's spread (cv 0.06): a margin, no
+# NO_STATISTICS; without the spread the train is refused (no margin could be stated)
 expect_exit 0 "ADE 19" "$BC" curves "$GCASE" --train "$ADE19" --speeds 0:80:10
-grep -q "warning: .*ade19.json: no friction law has statistics: Kdry_rst = 1 at every level, no confidence can be stated" \
-  "$TMP/err" && ok "ADE 19: NO_STATISTICS warning" || bad "ADE 19 warning: $(cat "$TMP/err")"
+if grep -q "no friction law has statistics" "$TMP/err"; then bad "ADE 19 with cv: $(cat "$TMP/err")"; else ok "ADE 19 with cv: no NO_STATISTICS warning"; fi
 [ "$(wc -l < "$TMP/out")" -eq 10 ] && ok "ADE 19: 9 rows" || bad "ADE 19 rows: $(wc -l < "$TMP/out")"
 expect_exit 0 "ADE 19 json" "$BC" curves "$GCASE" --train "$ADE19" --speeds 50:50:1 --format json
-grep -qF '"flags":["no_statistics"]' "$TMP/out" && grep -qF '"kdry_extrapolated":false' "$TMP/out" \
-  && ok "ADE 19 json: flags no_statistics" || bad "ADE 19 json flags"
-
+grep -qF '"flags":[]' "$TMP/out" && grep -qF '"kdry_extrapolated":false' "$TMP/out" \
+  && grep -qF '"kdry_method":"importance"' "$TMP/out" && ok "ADE 19 json: no flags, importance-sampled Kdry" || bad "ADE 19 json flags"
+expect_exit 1 "ADE 19 without its spread" "$BC" curves "$GCASE" --train "$ADE19" --train-set vehicles[0].brake.friction.cv=0
+grep -q "ade19.json: no gamma braking model.*no friction law has statistics" "$TMP/err" \
+  && ok "ADE 19 without cv refused, FILE and reason named" || bad "ADE 19 without cv: $(cat "$TMP/err")"
 finish

@@ -59,19 +59,26 @@ if awk -v s="$(json_num sd_m "$TMP/out")" 'BEGIN { exit !(s < 1e-6) }'; then ok 
 
 # curve check: importance sampling chosen automatically at 0.99 with 1000
 # runs ((1 - c) N = 10 < 50); the keys; the same output for 1 and 2 threads
-expect_exit 0 "check, auto, 0.99" "${FR[@]}" --check-curve --confidence 0.99 --pilot-runs 300 --json --threads 1
+expect_exit 0 "check, auto, 0.99" "${FR[@]}" --check-curve --confidence 0.99 --pilot-runs 300 --json --threads 1 --check-speeds-kmh 60,120
 cp "$TMP/out" "$TMP/c1.json"
-for key in confidence curve_m exceed_p exceed_se exceed_upper method ess holds; do
+for key in confidence curve_m exceed_p exceed_se exceed_upper method ess holds v_max_kmh worst_v0_kmh holds_at_every_speed derivation speeds; do
   if grep -q "^    \"$key\":" "$TMP/c1.json"; then ok "check key $key"; else bad "check key $key missing"; fi
 done
 if grep -q '"method": "importance"' "$TMP/c1.json" && grep -q '"holds": true' "$TMP/c1.json"; then
   ok "importance sampling chosen, curve holds (exit 0)"
 else bad "check: $(grep -A 20 '"check"' "$TMP/c1.json")"; fi
-expect_exit 0 "check, two threads" "${FR[@]}" --check-curve --confidence 0.99 --pilot-runs 300 --json --threads 2
+python3 -c "
+import json, sys
+c = json.load(open(sys.argv[1]))['check']
+assert c['v_max_kmh'] == 120 and [s['v0_kmh'] for s in c['speeds']] == [60, 120]
+assert c['worst_v0_kmh'] in (60, 120) and c['derivation']['method'] == 'importance'
+assert all(s['exceed_upper'] <= 0.01 for s in c['speeds'])
+" "$TMP/c1.json" && ok "check: model for max_speed_kmh 120 checked at 60 and 120 km/h, worst named" || bad "check speeds: $(grep -A 30 '"speeds"' "$TMP/c1.json")"
+expect_exit 0 "check, two threads" "${FR[@]}" --check-curve --confidence 0.99 --pilot-runs 300 --json --threads 2 --check-speeds-kmh 60,120
 if cmp -s "$TMP/out" "$TMP/c1.json"; then ok "check: same output for --threads 1 and 2"; else bad "check output differs between --threads 1 and 2"; fi
 # plain sampling cannot show 0.999 with 300 stops (Clopper-Pearson bound
 # >= 3 / 300): exit 3, text says so
-expect_exit 3 "check, plain, not shown" "${MC[@]}" --sources friction --check-curve --confidence 0.999 --method plain
+expect_exit 3 "check, plain, not shown" "${MC[@]}" --sources friction --check-curve --confidence 0.999 --method plain --check-speeds-kmh 120
 if grep -q "^curve not shown to hold" "$TMP/out" && grep -q "plain, 300 stops" "$TMP/out"; then ok "text check"; else bad "text check: $(cat "$TMP/out")"; fi
 
 expect_exit 0 "help" "$BC" montecarlo --help
@@ -94,7 +101,17 @@ expect_exit 2 "confidence without check" "${MC[@]}" --confidence 0.99
 expect_exit 2 "check with service" "${MC[@]}" --check-curve --brake service
 expect_exit 2 "bad method" "${MC[@]}" --check-curve --method fast
 expect_exit 2 "pilot runs 5" "${MC[@]}" --check-curve --pilot-runs 5
-expect_exit 2 "curve v max below v0" "${MC[@]}" --check-curve --curve-v-max-kmh 100
+expect_exit 2 "check speed 0" "${MC[@]}" --check-curve --check-speeds-kmh 0
+expect_exit 2 "check speeds not numbers" "${MC[@]}" --check-curve --check-speeds-kmh 60,fast
+expect_exit 1 "check speed above the model's v_max" "${MC[@]}" --check-curve --check-speeds-kmh 130 --runs 20
+grep -q "above the model's v_max 120 km/h" "$TMP/err" && ok "speed above v_max named" || bad "speed above v_max: $(cat "$TMP/err")"
+grep -v '"max_speed_kmh"' "$KOR" > "$TMP/nomax.json"
+expect_exit 1 "check without a max speed" "$BC" montecarlo --train "$TMP/nomax.json" --v0-kmh 120 --brake emergency --runs 20 --seed 1 --check-curve
+grep -q "nomax.json has no max_speed_kmh; give the speed the model must cover with --curve-v-max-kmh" "$TMP/err" \
+  && ok "no max speed: refused, --curve-v-max-kmh named" || bad "no max speed: $(cat "$TMP/err")"
+expect_exit 1 "check without friction statistics" "$BC" montecarlo --train "$SRC/sim-feeds/trains/ade19.json" --v0-kmh 50 \
+  --brake emergency --runs 20 --seed 1 --check-curve --confidence 0.99 --set vehicles[0].brake.friction.cv=0
+grep -q "ade19.json: no friction statistics" "$TMP/err" && ok "no friction statistics: refused" || bad "no statistics: $(cat "$TMP/err")"
 expect_exit 2 "unknown source" "${MC[@]}" --sources friction,snow
 if grep -q -- "--sources: 'snow'" "$TMP/err"; then ok "source message"; else bad "source message: $(cat "$TMP/err")"; fi
 expect_exit 2 "delay cv 2" "${MC[@]}" --delay-cv 2

@@ -32,39 +32,41 @@ dds_loopback bc-alloc
 
 count() { sed -n 's/^main_thread_allocations: //p' "$1"; }
 
-# --- 1. CAN log in real time: 8 s of the demo's approach, counted from 3 s to 7 s
-awk '{ t = substr($1, 2, 17) + 0; if (t >= 1700000100.0 && t < 1700000108.0) print }' \
+# --- 1. CAN log in real time: 16 s of the demo's approach, counted from 10 s to 15 s
+# (start-up derives the train's model from simulated stops: a few seconds,
+# more on a loaded machine, docs/margins.md)
+awk '{ t = substr($1, 2, 17) + 0; if (t >= 1700000100.0 && t < 1700000116.0) print }' \
   "$DEMO/demo.candump" > "$TMP/short.candump"
 sed -e "s|\"demo-scenario.json\"|\"$DEMO/demo-scenario.json\"|" \
     -e "s|\"../trains/|\"$SRC/sim-feeds/trains/|" -e "s|\"../can/|\"$SRC/sim-feeds/can/|" \
     -e "s|\"demo.candump\"|\"$TMP/short.candump\"|" \
     -e "s|\"domain\": 0|\"domain\": $DOMAIN|" "$DEMO/demo.conf" > "$TMP/can.conf"
-BC_ALLOC_FROM_MS=3000 BC_ALLOC_TO_MS=7000 BC_ALLOC_OUT="$TMP/can.count" LD_PRELOAD="$SHIM" \
+BC_ALLOC_FROM_MS=10000 BC_ALLOC_TO_MS=15000 BC_ALLOC_OUT="$TMP/can.count" LD_PRELOAD="$SHIM" \
   "$D" --config "$TMP/can.conf" --replay "$TMP/short.candump" --record "$TMP/rec1.jsonl" \
   > "$TMP/d1.out" 2> "$TMP/d1.err"
 rc=$?
 cycles="$(grep -c '"topic":"SupervisionLimits"' "$TMP/rec1.jsonl" 2> /dev/null)"
-[ "$rc" -eq 0 ] && [ "${cycles:-0}" -ge 75 ] && ok "daemon replayed 8 s in real time ($cycles cycles, exit 0)" \
+[ "$rc" -eq 0 ] && [ "${cycles:-0}" -ge 155 ] && ok "daemon replayed 16 s in real time ($cycles cycles, exit 0)" \
   || bad "daemon exit $rc, ${cycles:-0} cycles: $(cat "$TMP/d1.err")"
 n="$(count "$TMP/can.count")"
-[ "$rc" -eq 0 ] && [ "$n" = 0 ] && ok "CAN inputs, DDS out: 0 allocations in the loop over 40 cycles" \
+[ "$rc" -eq 0 ] && [ "$n" = 0 ] && ok "CAN inputs, DDS out: 0 allocations in the loop over 50 cycles" \
   || bad "CAN inputs: $n allocations in the loop thread (expected 0)"
 
-# --- 2. DDS inputs: the feed publishes a KORAIL run, the daemon runs 70 cycles
+# --- 2. DDS inputs: the feed publishes a KORAIL run, the daemon runs 150 cycles
 sed -e 's|"can": {[^}]*}|"dds": true|' "$TMP/can.conf" > "$TMP/dds.conf"
 "$BC" stop --train "$SRC/sim-feeds/trains/korail-7600-20flat.json" --v0-kmh 80 --brake emergency \
   --trace "$TMP/k.csv" > /dev/null
-"$BC" feed "$TMP/k.csv" --dds --train-id demo --domain "$DOMAIN" --speed 1 --cruise-s 20 \
+"$BC" feed "$TMP/k.csv" --dds --train-id demo --domain "$DOMAIN" --speed 1 --cruise-s 30 \
   > "$TMP/feed.out" 2> "$TMP/feed.err" &
 pids+=($!)
 sleep 0.5
-BC_ALLOC_FROM_MS=3000 BC_ALLOC_TO_MS=6500 BC_ALLOC_OUT="$TMP/dds.count" LD_PRELOAD="$SHIM" \
-  "$D" --config "$TMP/dds.conf" --cycles 70 --record "$TMP/rec.jsonl" > "$TMP/d2.out" 2> "$TMP/d2.err"
+BC_ALLOC_FROM_MS=10000 BC_ALLOC_TO_MS=14500 BC_ALLOC_OUT="$TMP/dds.count" LD_PRELOAD="$SHIM" \
+  "$D" --config "$TMP/dds.conf" --cycles 150 --record "$TMP/rec.jsonl" > "$TMP/d2.out" 2> "$TMP/d2.err"
 rc=$?
-[ "$rc" -eq 0 ] && ok "daemon with DDS inputs ran 70 cycles (exit 0)" || bad "daemon exit $rc: $(cat "$TMP/d2.err")"
+[ "$rc" -eq 0 ] && ok "daemon with DDS inputs ran 150 cycles (exit 0)" || bad "daemon exit $rc: $(cat "$TMP/d2.err")"
 accepted="$(grep '"topic":"Health"' "$TMP/rec.jsonl" | tail -n 1 | sed -n 's/.*"speed_position":{"accepted":\([0-9]*\).*/\1/p')"
 [ "${accepted:-0}" -gt 20 ] && ok "DDS odometry accepted ($accepted samples)" || bad "DDS odometry accepted: ${accepted:-none}"
 n="$(count "$TMP/dds.count")"
-[ "$rc" -eq 0 ] && [ "$n" = 0 ] && ok "DDS inputs and outputs: 0 allocations in the loop over 35 cycles" \
+[ "$rc" -eq 0 ] && [ "$n" = 0 ] && ok "DDS inputs and outputs: 0 allocations in the loop over 45 cycles" \
   || bad "DDS inputs: $n allocations in the loop thread (expected 0)"
 finish
