@@ -14,7 +14,7 @@
 void bc_mc_derive_params_default(bc_mc_derive_params *ret)
 {
     memset(ret, 0, sizeof *ret);
-    ret->n_plain = 4000;
+    ret->n_plain = 2000;
     ret->n_importance = 2000;
     ret->pilot_runs = 1000;
     ret->target_fraction = 0.5;
@@ -245,6 +245,10 @@ static int bounds(ctx *c, int level, long n, int q_lo, int q_hi, int weighted,
         const double u = upper_bound_quantile(c->d + (q - q_lo), (size_t)nq,
                                               weighted ? c->lw : NULL, n, lv->target_p, zq,
                                               c->dp->bound_confidence, c->scratch, &hits, &ess);
+        info->failed_level = level;
+        info->failed_speed = q;
+        info->failed_hits = hits;
+        info->failed_ess = ess;
         if (!isfinite(u))
             return -EDOM;
         if (!weighted)
@@ -292,10 +296,19 @@ static int importance_bounds(ctx *c, int level, bc_mc_derivation *info)
         int stages = 0, conv = 0;
         rc = bc__mc_cross_entropy(&smp, c->dp->pilot_runs, 0.0, info->level[level].target_p, &tilt,
                                   &stages, &conv);
-        if (rc == 0)
-            rc = simulate(c, &smp, &tilt, level, 1 + b, c->dp->n_importance, q_lo, q_hi);
-        if (rc == 0)
-            rc = bounds(c, level, c->dp->n_importance, q_lo, q_hi, 1, info);
+        /* too few effective stops beyond a bound: the band again with twice
+         * and four times the trains (new streams) */
+        long n = c->dp->n_importance;
+        for (int retry = 0; rc == 0; retry++, n *= 2) {
+            rc = simulate(c, &smp, &tilt, level, 1 + b + 64 * retry, n, q_lo, q_hi);
+            if (rc == 0)
+                rc = bounds(c, level, n, q_lo, q_hi, 1, info);
+            if (rc != -ERANGE || retry == BC_MC_DERIVE_RETRIES)
+                break;
+            rc = 0;
+        }
+        if (n > info->level[level].n_trains)
+            info->level[level].n_trains = n;
         bc__mc_sampler_free(&smp);
         if (rc < 0)
             return rc;
@@ -323,7 +336,8 @@ static int init_ctx(ctx *c, const bc_train *t, const bc_mc_params *p, const bc_m
     c->p = *p;
     c->dp = dp;
     c->nq = bc__mc_speeds(dp->v_max_mps, c->v0);
-    const long n = dp->n_plain > dp->n_importance ? dp->n_plain : dp->n_importance;
+    const long n_is = dp->n_importance << BC_MC_DERIVE_RETRIES;
+    const long n = dp->n_plain > n_is ? dp->n_plain : n_is;
     c->d = malloc((size_t)n * (size_t)c->nq * sizeof *c->d);
     c->lw = malloc((size_t)n * sizeof *c->lw);
     c->scratch = malloc((size_t)n * 2 * sizeof *c->scratch);
@@ -432,9 +446,10 @@ int bc_mc_derive_gamma(const bc_train *t, const bc_mc_params *p, const bc_mc_der
     }
     if (rc == 0) {
         *ret_model = *g;
-        if (ret_info)
-            *ret_info = *info;
+        info->failed_level = -1;
     }
+    if (ret_info && info && (rc == 0 || rc == -ERANGE || rc == -EDOM))
+        *ret_info = *info;
     if (info && g)
         free_ctx(&c);
     free(g);

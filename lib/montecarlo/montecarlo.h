@@ -233,18 +233,21 @@ double bc_mc_clopper_pearson_upper(long k, long n, double conf);
  * normal bound p + z se). The bands double: up to BC_MC_DERIVE_BAND0_KMH,
  * to twice that, four times, ... (the failure directions of slow stops,
  * where the build-up weighs more, differ from those of fast ones). No tail
- * extrapolation: a level whose bound rests
- * on fewer than BC_MC_IS_MIN_HITS stops or an effective number below
- * BC_MC_IS_MIN_ESS fails (-ERANGE). */
+ * extrapolation: a level whose bound rests on fewer than
+ * BC_MC_IS_MIN_HITS stops or an effective number below BC_MC_IS_MIN_ESS
+ * even with the retries below fails (-ERANGE). */
 #define BC_MC_DERIVE_MAX_SPEEDS 101
 #define BC_MC_DERIVE_PLAIN_MIN_P 0.01
 #define BC_MC_DERIVE_BAND0_KMH 10.0
 #define BC_MC_DERIVE_V_MIN_KMH 10.0
+/* A band whose bound fails the BC_MC_IS_MIN_* criteria is sampled again
+ * with twice the trains, up to this many times. */
+#define BC_MC_DERIVE_RETRIES 2
 
 typedef struct bc_mc_derive_params {
     double v_max_mps;        /* 0 < v <= 500 km/h: the model's speed range */
     unsigned levels;         /* bit i: derive level i; 0 (default): all ten */
-    long n_plain;            /* trains of the plain levels, 1000..10^7 (default 4000) */
+    long n_plain;            /* trains of the plain levels, 1000..10^7 (default 2000) */
     long n_importance;       /* final trains per band and level, 500..10^7 (default 2000) */
     long pilot_runs;         /* per cross-entropy stage, 100..10^6 (default 1000) */
     double target_fraction;  /* design exceedance / (1 - c), 0.01..1 (default 0.5) */
@@ -260,7 +263,7 @@ typedef struct bc_mc_derive_level {
                                   made non-increasing in the level) */
     bc_mc_check_method method; /* plain or importance */
     double target_p;           /* target_fraction (1 - c) */
-    long n_trains;             /* simulated trains (per band for importance) */
+    long n_trains;             /* simulated trains (most of a band for importance) */
     long min_hits;             /* over the speeds: stops beyond U_c */
     double min_ess;            /* over the speeds: their effective number */
     int ce_stages;             /* most cross-entropy stages of a band */
@@ -274,13 +277,19 @@ typedef struct bc_mc_derivation {
     double model_m[BC_GAMMA_LEVELS][BC_MC_DERIVE_MAX_SPEEDS];    /* the final model's distance */
     double friction_m[BC_GAMMA_LEVELS][BC_MC_DERIVE_MAX_SPEEDS]; /* bc_gamma_physics_derive's */
     bc_mc_derive_level level[BC_GAMMA_LEVELS];
+    /* -ERANGE / -EDOM: the level and speed index whose bound failed, its
+     * stops beyond and their effective number (-1 on success) */
+    int failed_level, failed_speed;
+    long failed_hits;
+    double failed_ess;
 } bc_mc_derivation;
 
 /* Derive the gamma models of train t as above, with p's sources,
  * correlation, dt and threads (p->mode emergency; v0_mps, n_runs and seed
  * are not used). *ret_model: bc_gamma_physics_derive's model with the
  * derived Kdry_rst (kdry_extrapolated false there); *ret_info (may be
- * NULL) the speeds, bounds and diagnostics. Deterministic for any thread
+ * NULL) the speeds, bounds and diagnostics (also written on -ERANGE and
+ * -EDOM: failed_*). Deterministic for any thread
  * count. Returns 0, -EINVAL, -ENOTSUP, -ENOMEM, -EAGAIN,
  * bc_gamma_physics_derive's or a stop's error, -EDOM (a bound is infinite:
  * stops without end within 600 s beyond the level), -ERANGE (too few
