@@ -19,7 +19,7 @@ foreach(t IN ITEMS
     test_etcs_model test_conversion test_margins test_scenario test_curve test_limits
     test_targets test_onboard test_supervise test_gamma_physics
     test_daemon_config test_measured_csv test_candump test_dbc test_montecarlo
-    test_montecarlo_sources test_montecarlo_check)
+    test_montecarlo_sources test_montecarlo_check test_montecarlo_derive)
   bc_unit_test(${t})
 endforeach()
 # The KORAIL campaign check samples every source (a stop plan per stop):
@@ -171,3 +171,15 @@ add_test(NAME daemon_alloc COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-a
   $<TARGET_FILE:brakecurved> $<TARGET_FILE:bcurve> $<TARGET_FILE:alloc_count> ${PROJECT_SOURCE_DIR} 64
   ${BC_ALLOC_SANITIZED})
 set_tests_properties(daemon_alloc PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+
+# The margin case's validation (docs/margins.md): the three KORAIL trains at
+# 0.99 and 0.999 and ADE 19 at 0.99, every source, the model derived for the
+# train's max_speed_kmh checked from 60 and 120 km/h (ADE 19: 50 and 80);
+# every row must hold. Release build only (skipped under the sanitizers).
+set(BC_MARGINS_SANITIZED "")
+if(BC_SANITIZE)
+  set(BC_MARGINS_SANITIZED --sanitized)
+endif()
+add_test(NAME margins_subset COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/margins-table
+  --subset --bcurve $<TARGET_FILE:bcurve> ${BC_MARGINS_SANITIZED})
+set_tests_properties(margins_subset PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
