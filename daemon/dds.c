@@ -7,6 +7,7 @@
 
 #include <dds/ddsrt/time.h>
 
+#include "dds_security.h"
 #include "etcs/model.h"
 #include "etcs/onboard.h"
 #include "etcs/supervise.h"
@@ -106,6 +107,8 @@ static int errno_of(dds_return_t rc)
         return -ETIMEDOUT;
     case DDS_RETCODE_ALREADY_DELETED:
         return -EBADF;
+    case DDS_RETCODE_NOT_ALLOWED_BY_SECURITY:
+        return -EACCES;
     default:
         return -EIO;
     }
@@ -182,6 +185,12 @@ static dds_qos_t *topic_qos(const bc_dds_config *cfg, bc_dds_topic t, bool write
         return NULL;
     int32_t depth = writer ? 1 : (int32_t)cfg->reader_depth;
     dds_qset_history(q, DDS_HISTORY_KEEP_LAST, depth);
+    if (!writer) {
+        /* bounded whatever arrives (dds.h, "Resource limits") */
+        int32_t inst = cfg->train_id && cfg->train_id[0] ? BC_DDS_READER_MAX_INSTANCES
+                                                         : BC_DDS_MONITOR_MAX_INSTANCES;
+        dds_qset_resource_limits(q, inst * depth, inst, depth);
+    }
     switch (t) {
     case BC_DDS_SPEED_POSITION:
     case BC_DDS_BRAKE_PIPE:
@@ -240,8 +249,35 @@ static int check_config(const bc_dds_config *cfg)
     return 0;
 }
 
+/* The content filter of a reader with a train id: Cyclone calls it for
+ * every arriving sample (data or key only) before the sample takes room in
+ * the reader; train_id is every type's first member. */
+static bool train_filter(const void *sample, void *arg)
+{
+    bc_dds_filter *f = arg;
+    if (strncmp(sample, f->train_id, BC_DDS_TRAIN_ID_SIZE) == 0)
+        return true;
+    atomic_fetch_add_explicit(&f->dropped, 1, memory_order_relaxed);
+    return false;
+}
+
+unsigned long bc_dds_foreign_dropped(const bc_dds *dds, bc_dds_topic t)
+{
+    if (dds == NULL || !topic_ok(t))
+        return 0;
+    return atomic_load_explicit(&dds->filter[t].dropped, memory_order_relaxed);
+}
+
 static int create_reader(bc_dds *dds, const bc_dds_config *cfg, bc_dds_topic t)
 {
+    if (dds->train_id[0] != '\0') {
+        /* set before the reader exists (Cyclone: filters are not thread-safe
+         * against a running reader) */
+        dds->filter[t].train_id = dds->train_id;
+        dds_return_t fr = dds_set_topic_filter_and_arg(dds->topic[t], train_filter, &dds->filter[t]);
+        if (fr < 0)
+            return errno_of(fr);
+    }
     dds_qos_t *q = topic_qos(cfg, t, false);
     if (q == NULL)
         return -ENOMEM;
@@ -276,10 +312,30 @@ int bc_dds_open(bc_dds *ret, const bc_dds_config *cfg)
     if (cfg->train_id)
         memcpy(ret->train_id, cfg->train_id, strlen(cfg->train_id) + 1);
 
-    dds_entity_t pp = dds_create_participant((dds_domainid_t)cfg->domain_id, NULL, NULL);
-    if (pp < 0)
-        return errno_of(pp);
+    dds_qos_t *pq = NULL;
+    if (cfg->security) {
+        rc = bc_dds_security_check(cfg->security, NULL, 0);
+        if (rc < 0)
+            return rc;
+        pq = dds_create_qos();
+        if (pq == NULL)
+            return -ENOMEM;
+        rc = bc_dds_security_qos(cfg->security, pq);
+        if (rc < 0) {
+            dds_delete_qos(pq);
+            return rc;
+        }
+    }
+    dds_entity_t pp = dds_create_participant((dds_domainid_t)cfg->domain_id, pq, NULL);
+    if (pq)
+        dds_delete_qos(pq);
+    if (pp < 0) {
+        /* the plugins refused a document (Cyclone logs which and why):
+         * Cyclone 0.10 says only "error" */
+        return cfg->security && pp == DDS_RETCODE_ERROR ? -EACCES : errno_of(pp);
+    }
     ret->participant = pp;
+    ret->secured = cfg->security != NULL;
     if (cfg->readers != 0) {
         ret->waitset = dds_create_waitset(pp);
         if (ret->waitset < 0) {

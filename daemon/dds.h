@@ -18,14 +18,28 @@
  *
  * The process must set CYCLONEDDS_URI (the network configuration) before
  * the first bc_dds_open of a domain; this module does not choose a network.
+ * DDS Security (docs/security.md) is per handle: a configuration with
+ * documents (lib/ddsio/dds_security.h) makes an authenticated participant
+ * whose permissions the governance and its grant decide.
+ *
+ * Resource limits (docs/dds.md, "Resource limits"): a reader of a handle
+ * with a train id drops other trains' samples in a content filter on the
+ * train id as they arrive, before they take any room in the reader, and
+ * holds at most BC_DDS_READER_MAX_INSTANCES instances of `reader_depth`
+ * samples; a reader of any train (a monitor) at most
+ * BC_DDS_MONITOR_MAX_INSTANCES. A flood of other trains' samples, or of
+ * new train ids, neither grows the reader's memory nor pushes the
+ * handle's train out.
  *
  * Errors: negative errno codes. -EINVAL bad argument, -EBADF the handle has
  * no reader/writer for that topic, -ETIMEDOUT a wait or a reliable write
- * timed out, -ENOMEM Cyclone ran out of resources, -EIO any other Cyclone
- * failure. */
+ * timed out, -ENOMEM Cyclone ran out of resources, -EACCES DDS Security
+ * refused (a document the plugins reject, an action the permissions do not
+ * grant), -EIO any other Cyclone failure. */
 #ifndef BC_DAEMON_DDS_H
 #define BC_DAEMON_DDS_H
 
+#include <stdatomic.h>
 #include <stdbool.h>
 #include <stdint.h>
 
@@ -67,6 +81,14 @@ typedef enum {
 #define BC_DDS_LIMITS_DEADLINE_NS INT64_C(500000000)         /* 500 ms */
 #define BC_DDS_OUTPUT_LEASE_NS INT64_C(2000000000)           /* 2 s */
 
+/* Instances a reader holds: with a train id (the filter lets only that
+ * train's in; the slack covers nothing but robustness) and without one (a
+ * monitor of every train: more trains than this are dropped). */
+#define BC_DDS_READER_MAX_INSTANCES 4
+#define BC_DDS_MONITOR_MAX_INSTANCES 64
+
+struct bc_dds_security;
+
 typedef struct bc_dds_config {
     const char *train_id;  /* 1..31 characters; NULL or "": any train (readers only) */
     int domain_id;         /* 0 .. BC_DDS_DOMAIN_MAX */
@@ -83,12 +105,23 @@ typedef struct bc_dds_config {
     int64_t input_lease_ns;     /* SpeedPosition and BrakePipe, AUTOMATIC */
     int64_t limits_deadline_ns; /* offered by the SupervisionLimits writer */
     int64_t output_lease_ns;    /* SupervisionLimits and Health writers, AUTOMATIC */
+    /* DDS Security documents (lib/ddsio/dds_security.h), NULL: none. Checked
+     * by bc_dds_open (bc_dds_security_check: call it first for a message). */
+    const struct bc_dds_security *security;
 } bc_dds_config;
 
 /* The daemon's configuration: no train id (set one), domain 0, reads the
  * inputs, writes the outputs, depth 1, the BC_DDS_*_NS defaults. */
 void bc_dds_config_default(bc_dds_config *ret);
 
+/* The content filter of one reader: its train id and what it dropped. */
+typedef struct bc_dds_filter {
+    const char *train_id;  /* the handle's */
+    atomic_ulong dropped;  /* samples of other trains (Cyclone's receive thread counts) */
+} bc_dds_filter;
+
+/* A handle must stay where bc_dds_open put it until bc_dds_close: the
+ * readers' filters point into it. */
 typedef struct bc_dds {
     dds_entity_t participant; /* 0 when closed */
     dds_entity_t topic[BC_DDS_TOPICS];
@@ -98,6 +131,8 @@ typedef struct bc_dds {
     dds_entity_t waitset;
     char train_id[BC_DDS_TRAIN_ID_SIZE]; /* "" = any train */
     bool gone[BC_DDS_TOPICS];            /* publisher_gone at the last status query */
+    bool secured;                        /* opened with DDS Security */
+    bc_dds_filter filter[BC_DDS_TOPICS];
 } bc_dds;
 
 /* Create the participant, the topics, the readers and writers of cfg.
@@ -107,6 +142,10 @@ typedef struct bc_dds {
  * failure nothing stays created and *ret is closed (bc_dds_close is a
  * no-op on it). */
 int bc_dds_open(bc_dds *ret, const bc_dds_config *cfg);
+
+/* Samples of other trains the filter of topic t's reader dropped since
+ * open (0: no such reader or no filter). */
+unsigned long bc_dds_foreign_dropped(const bc_dds *dds, bc_dds_topic t);
 
 /* Delete every entity (the participant and its children): writers
  * unregister their instances, readers see the publisher gone. Safe on a

@@ -20,6 +20,7 @@
 
 #include "daemon.h"
 #include "dds.h"
+#include "dds_security.h"
 
 #define BC_PUBLISH_RING 16
 
@@ -87,8 +88,36 @@ unsigned long bc_publish_failed(void)
     return atomic_load(&publish_failed);
 }
 
+/* dds.security of the configuration as the DDS module's documents, checked
+ * with a message naming the key and the file. Returns 0 or -1. */
+static int security_of(const bc_daemon_dds_security *cs, bc_dds_security *ret, char *err,
+                       size_t errlen)
+{
+    const char *const docs[BC_DDS_SEC_DOCUMENTS] = {
+        [BC_DDS_SEC_IDENTITY_CA] = cs->identity_ca,
+        [BC_DDS_SEC_IDENTITY_CERT] = cs->identity_certificate,
+        [BC_DDS_SEC_PRIVATE_KEY] = cs->private_key,
+        [BC_DDS_SEC_PERMISSIONS_CA] = cs->permissions_ca,
+        [BC_DDS_SEC_GOVERNANCE] = cs->governance,
+        [BC_DDS_SEC_PERMISSIONS] = cs->permissions,
+    };
+    _Static_assert(BC_DDS_SECURITY_PATH_MAX == BC_DAEMON_PATH_MAX, "same path sizes");
+    memset(ret, 0, sizeof *ret);
+    for (int i = 0; i < BC_DDS_SEC_DOCUMENTS; i++)
+        memcpy(ret->path[i], docs[i], BC_DAEMON_PATH_MAX);
+    memcpy(ret->plugin_dir, cs->plugin_dir, BC_DAEMON_PATH_MAX);
+    char why[BC_DAEMON_PATH_MAX + 200];
+    if (bc_dds_security_check(ret, why, sizeof why) == 0)
+        return 0;
+    snprintf(err, errlen, "%s; DDS Security is configured: not starting", why);
+    return -1;
+}
+
 int bc_publish_open(bc_daemon *d, char *err, size_t errlen)
 {
+    static bc_dds_security sec;
+    if (d->cfg.dds_security.enabled && security_of(&d->cfg.dds_security, &sec, err, errlen) < 0)
+        return -1;
     bc_dds *dds = calloc(1, sizeof *dds);
     if (!dds) {
         snprintf(err, errlen, "out of memory");
@@ -101,7 +130,18 @@ int bc_publish_open(bc_daemon *d, char *err, size_t errlen)
     /* inputs.dds: the odometry, brake pipe, train data and MA of this train
      * (docs/daemon.md) */
     c.readers = d->cfg.dds_inputs ? BC_DDS_INPUTS : 0;
+    c.security = d->cfg.dds_security.enabled ? &sec : NULL;
     int rc = bc_dds_open(dds, &c);
+    if (rc == -EACCES) {
+        snprintf(err, errlen,
+                 "DDS Security: Cyclone DDS refused the participant of domain %d (its message "
+                 "above names the document: a signature not by the permissions CA, a "
+                 "certificate not by the identity CA, a subject without a grant, a validity, "
+                 "a domain or a topic the documents do not allow); not starting",
+                 d->cfg.dds_domain);
+        free(dds);
+        return -1;
+    }
     if (rc < 0) {
         snprintf(err, errlen,
                  "DDS domain %d: cannot create the participant (%d); check "
@@ -147,6 +187,12 @@ void bc_publish_close(bc_daemon *d)
         sem_destroy(&ring_items);
         sem_destroy(&ring_space);
     }
+    unsigned long foreign = 0;
+    for (int t = 0; t < BC_DDS_TOPICS; t++)
+        foreign += bc_dds_foreign_dropped(d->dds, (bc_dds_topic)t);
+    if (foreign > 0)
+        fprintf(stderr, "brakecurved: DDS: %lu samples of other trains dropped by the train-id filter\n",
+                foreign);
     bc_dds_close(d->dds);
     free(d->dds);
     d->dds = NULL;

@@ -5,7 +5,9 @@
  * that the daemon takes it in a cycle of its own (its readers keep only the
  * newest sample). CYCLONEDDS_URI comes from the caller.
  *
- * usage: dds_pub_inputs --domain N --train-id ID [--gap-s S] [--linger-s S] CASE...
+ * usage: dds_pub_inputs --domain N --train-id ID [--gap-s S] [--linger-s S]
+ *                       [--security DIR] [--flood-train-data N] [--flood-odometry N]
+ *                       [--flood-trains K] [CASE...]
  * CASE (the values are the test's, docs/daemon.md "Inputs", "Train data"):
  *   ma-eoa-2000             level 2, EoA 2000 m, SvL 2050 m, fixed release 20 km/h,
  *                           flat, 100 km/h from 0 m: valid
@@ -18,14 +20,27 @@
  *                           rejected "out_of_range"
  *   td-physics-other-file   physics model of a train file "other.json": rejected
  *                           "out_of_range" (not the configured file)
+ *   ma-64x64                ma-eoa-2000 with 64 gradient (0, +-1 permille alternating)
+ *                           and 64 MRSP elements (100 km/h, 90 km/h every 40 m from
+ *                           0 m): valid, the largest MA the IDL holds
+ *   ma-eoa-1e6              ma-eoa-2000 with EoA 1e6 m, SvL 1e6 + 50 m (an intruder's)
+ * --security DIR: DDS Security with the identity bundle DIR (docs/security.md).
+ * Floods (docs/dds.md, "Resource limits"), before the cases: --flood-train-data N
+ * publishes N valid TrainData samples (td-lambda-150) of N other trains
+ * ("flood-0" ...), each acknowledged, --flood-odometry N publishes N
+ * SpeedPosition samples of other trains round-robin over --flood-trains K
+ * (default N: every sample a new train) as fast as the writer goes; the
+ * handle's own train is never among them. Prints "flooded N TOPIC".
  * Prints "published CASE" per sample. Exit: 0, 1 DDS failed or no reader in
  * 30 s, 2 wrong arguments. */
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "dds.h"
+#include "dds_security.h"
 
 #define ACK_TIMEOUT_NS DDS_SECS(5)
 #define MATCH_TIMEOUT_NS DDS_SECS(30)
@@ -56,6 +71,17 @@ static void td_valid(brakecurve_TrainData *t)
     t->mass_kg = 700000.0;
 }
 
+/* The largest valid MA: 64 gradients and 64 MRSP elements. */
+static void ma_64x64(brakecurve_MovementAuthority *m)
+{
+    m->n_gradients = brakecurve_PROFILE_MAX;
+    m->n_mrsp = brakecurve_PROFILE_MAX;
+    for (uint32_t i = 0; i < brakecurve_PROFILE_MAX; i++) {
+        m->gradients[i] = (brakecurve_GradientElem){40.0 * i, (i % 2) ? -1.0 : 1.0};
+        m->mrsp[i] = (brakecurve_MrspElem){40.0 * i, ((i % 2) ? 90.0 : 100.0) * kmh};
+    }
+}
+
 /* Fill the sample of a case; returns its topic, or -1 for an unknown name. */
 static int make_case(const char *name, brakecurve_MovementAuthority *m, brakecurve_TrainData *t)
 {
@@ -65,6 +91,15 @@ static int make_case(const char *name, brakecurve_MovementAuthority *m, brakecur
             return BC_DDS_MOVEMENT_AUTHORITY;
         if (strcmp(name, "ma-nan-eoa") == 0) {
             m->eoa_m = NAN;
+            return BC_DDS_MOVEMENT_AUTHORITY;
+        }
+        if (strcmp(name, "ma-64x64") == 0) {
+            ma_64x64(m);
+            return BC_DDS_MOVEMENT_AUTHORITY;
+        }
+        if (strcmp(name, "ma-eoa-1e6") == 0) {
+            m->eoa_m = 1e6;
+            m->svl_m = 1e6 + 50.0;
             return BC_DDS_MOVEMENT_AUTHORITY;
         }
         if (strcmp(name, "ma-mrsp-not-increasing") == 0) {
@@ -95,11 +130,54 @@ static int make_case(const char *name, brakecurve_MovementAuthority *m, brakecur
     return -1;
 }
 
+
+/* n samples of topic t, each of another train than the handle's
+ * (round-robin over k ids), written past bc_dds_write (which only writes
+ * the handle's train) on the handle's writer. Returns 0 or a negative
+ * errno. */
+static int flood(bc_dds *dds, bc_dds_topic t, long n, long k)
+{
+    static brakecurve_TrainData td;
+    static brakecurve_SpeedPosition sp;
+    void *sample = t == BC_DDS_TRAIN_DATA ? (void *)&td : (void *)&sp;
+    for (long i = 0; i < n; i++) {
+        bc_dds_sample_init(dds, t, sample);
+        if (t == BC_DDS_TRAIN_DATA) {
+            td_valid(&td);
+            td.version = 1;
+        } else {
+            sp.source_time_ns = dds_time();
+            sp.counter = (uint32_t)(i / k);
+            sp.v_mps = 50.0 * kmh;
+            sp.d_est_front_m = 100.0;
+            sp.d_min_safe_front_m = 90.0;
+            sp.d_max_safe_front_m = 110.0;
+            sp.quality = brakecurve_QUALITY_VALID;
+        }
+        /* never the handle's own train id: a prefix it cannot have */
+        snprintf(sample, sizeof(brakecurve_TrainId), "flood-%ld", i % k);
+        if (strcmp(sample, dds->train_id) == 0)
+            snprintf(sample, sizeof(brakecurve_TrainId), "flood+%ld", i % k);
+        dds_return_t r = dds_write(dds->writer[t], sample);
+        if (r == DDS_RETCODE_TIMEOUT) { /* reliable and the reader behind: again */
+            i--;
+            continue;
+        }
+        if (r < 0)
+            return -EIO;
+    }
+    if (t == BC_DDS_TRAIN_DATA)
+        return bc_dds_flush(dds, t, DDS_SECS(60));
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     const char *train = NULL;
     long domain = -1;
     double gap_s = 0.5, linger_s = 0.0;
+    const char *security = NULL;
+    long flood_td = 0, flood_sp = 0, flood_trains = 0;
     int first_case = argc;
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--domain") == 0 && i + 1 < argc) {
@@ -110,13 +188,22 @@ int main(int argc, char **argv)
             gap_s = strtod(argv[++i], NULL);
         } else if (strcmp(argv[i], "--linger-s") == 0 && i + 1 < argc) {
             linger_s = strtod(argv[++i], NULL);
+        } else if (strcmp(argv[i], "--security") == 0 && i + 1 < argc) {
+            security = argv[++i];
+        } else if (strcmp(argv[i], "--flood-train-data") == 0 && i + 1 < argc) {
+            flood_td = strtol(argv[++i], NULL, 10);
+        } else if (strcmp(argv[i], "--flood-odometry") == 0 && i + 1 < argc) {
+            flood_sp = strtol(argv[++i], NULL, 10);
+        } else if (strcmp(argv[i], "--flood-trains") == 0 && i + 1 < argc) {
+            flood_trains = strtol(argv[++i], NULL, 10);
         } else {
             first_case = i;
             break;
         }
     }
-    if (train == NULL || domain < 0 || gap_s < 0 || linger_s < 0 || first_case == argc) {
-        fprintf(stderr, "dds_pub_inputs: needs --domain N --train-id ID and a CASE\n");
+    if (train == NULL || domain < 0 || gap_s < 0 || linger_s < 0 || flood_td < 0 || flood_sp < 0 ||
+        flood_trains < 0 || (first_case == argc && flood_td == 0 && flood_sp == 0)) {
+        fprintf(stderr, "dds_pub_inputs: needs --domain N --train-id ID and a CASE or a flood\n");
         return 2;
     }
     static brakecurve_MovementAuthority ma;
@@ -133,6 +220,14 @@ int main(int argc, char **argv)
     cfg.domain_id = (int)domain;
     cfg.readers = 0;
     cfg.writers = BC_DDS_BIT(BC_DDS_MOVEMENT_AUTHORITY) | BC_DDS_BIT(BC_DDS_TRAIN_DATA);
+    if (flood_sp > 0)
+        cfg.writers |= BC_DDS_BIT(BC_DDS_SPEED_POSITION);
+    static bc_dds_security sec;
+    char err[BC_DDS_SECURITY_PATH_MAX + 200];
+    if (security && bc_dds_config_secure(&cfg, security, &sec, err, sizeof err) < 0) {
+        fprintf(stderr, "dds_pub_inputs: --security %s: %s\n", security, err);
+        return 1;
+    }
     static bc_dds dds;
     int rc = bc_dds_open(&dds, &cfg);
     if (rc < 0) {
@@ -141,9 +236,28 @@ int main(int argc, char **argv)
     }
     int status = 1;
     if (bc_dds_wait_matched(&dds, BC_DDS_MOVEMENT_AUTHORITY, 1, MATCH_TIMEOUT_NS) < 0 ||
-        bc_dds_wait_matched(&dds, BC_DDS_TRAIN_DATA, 1, MATCH_TIMEOUT_NS) < 0) {
+        bc_dds_wait_matched(&dds, BC_DDS_TRAIN_DATA, 1, MATCH_TIMEOUT_NS) < 0 ||
+        (flood_sp > 0 &&
+         bc_dds_wait_matched(&dds, BC_DDS_SPEED_POSITION, 1, MATCH_TIMEOUT_NS) < 0)) {
         fprintf(stderr, "dds_pub_inputs: no reader matched within 30 s\n");
         goto out;
+    }
+    if (flood_td > 0) {
+        if ((rc = flood(&dds, BC_DDS_TRAIN_DATA, flood_td, flood_td)) < 0) {
+            fprintf(stderr, "dds_pub_inputs: flood TrainData: %s\n", strerror(-rc));
+            goto out;
+        }
+        printf("flooded %ld TrainData\n", flood_td);
+        fflush(stdout);
+    }
+    if (flood_sp > 0) {
+        if ((rc = flood(&dds, BC_DDS_SPEED_POSITION, flood_sp,
+                        flood_trains > 0 ? flood_trains : flood_sp)) < 0) {
+            fprintf(stderr, "dds_pub_inputs: flood SpeedPosition: %s\n", strerror(-rc));
+            goto out;
+        }
+        printf("flooded %ld SpeedPosition\n", flood_sp);
+        fflush(stdout);
     }
     uint32_t serial = 0;
     for (int i = first_case; i < argc; i++) {

@@ -4,11 +4,13 @@
  * of train ID would (daemon/dds.h). CYCLONEDDS_URI comes from the caller.
  *
  * usage: dds_pub_limits --domain N --train-id ID [--wait-readers K]
- *                       [--health] [--linger-s S] STATUS...
+ *                       [--health] [--linger-s S] [--security DIR] STATUS...
  * STATUS: normal, indication, overspeed, warning, intervention.
  * --wait-readers K (default 1): first wait (up to 10 s) until K readers
  * match; --health: publish one Health sample after the limits; --linger-s:
- * stay S seconds after publishing (a late joiner gets the last sample).
+ * stay S seconds after publishing (a late joiner gets the last sample);
+ * --security DIR: DDS Security with the identity bundle DIR
+ * (docs/security.md).
  * Prints "published N" on stdout when done. Exit: 0, 1 DDS failed or no
  * reader matched in time, 2 wrong arguments. */
 #include <errno.h>
@@ -18,6 +20,7 @@
 #include <string.h>
 
 #include "dds.h"
+#include "dds_security.h"
 
 #define MAX_SAMPLES 64
 #define ACK_TIMEOUT_NS DDS_SECS(5)
@@ -68,6 +71,7 @@ int main(int argc, char **argv)
     long domain = -1, wait_readers = 1;
     double linger_s = 0;
     bool health = false;
+    const char *security = NULL;
     brakecurve_SupervisionStatus st[MAX_SAMPLES];
     int n = 0;
     for (int i = 1; i < argc; i++) {
@@ -79,6 +83,8 @@ int main(int argc, char **argv)
             wait_readers = strtol(argv[++i], NULL, 10);
         } else if (strcmp(argv[i], "--linger-s") == 0 && i + 1 < argc) {
             linger_s = strtod(argv[++i], NULL);
+        } else if (strcmp(argv[i], "--security") == 0 && i + 1 < argc) {
+            security = argv[++i];
         } else if (strcmp(argv[i], "--health") == 0) {
             health = true;
         } else {
@@ -99,7 +105,13 @@ int main(int argc, char **argv)
     cfg.domain_id = (int)domain;
     cfg.readers = 0;
     cfg.writers = BC_DDS_BIT(BC_DDS_SUPERVISION_LIMITS) | BC_DDS_BIT(BC_DDS_HEALTH);
-    bc_dds dds;
+    static bc_dds_security sec;
+    char err[BC_DDS_SECURITY_PATH_MAX + 200];
+    if (security && bc_dds_config_secure(&cfg, security, &sec, err, sizeof err) < 0) {
+        fprintf(stderr, "dds_pub_limits: --security %s: %s\n", security, err);
+        return 1;
+    }
+    static bc_dds dds;
     int rc = bc_dds_open(&dds, &cfg);
     if (rc < 0) {
         fprintf(stderr, "dds_pub_limits: open: %s\n", strerror(-rc));

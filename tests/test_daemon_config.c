@@ -67,6 +67,33 @@ static void full_file_is_read_with_paths_resolved(void **state)
     assert_int_equal(c.rt_priority, 40);
 }
 
+static void security_bundle_folder_gives_every_document_unless_named(void **state)
+{
+    (void)state;
+    bc_daemon_config c;
+    char err[512];
+    assert_int_equal(parse("{\"format\": \"brakecurve-daemon/1\", \"train_id\": \"t\","
+                           " \"scenario\": \"s\", \"dds\": {\"security\": {\"dir\": \"pki/daemon\","
+                           " \"governance\": \"/etc/gov.p7s\"}}}",
+                           &c, err),
+                     0);
+    const bc_daemon_dds_security *s = &c.dds_security;
+    assert_true(s->enabled);
+    assert_string_equal(s->identity_ca, "/etc/brakecurve/pki/daemon/identity_ca.pem");
+    assert_string_equal(s->identity_certificate, "/etc/brakecurve/pki/daemon/cert.pem");
+    assert_string_equal(s->private_key, "/etc/brakecurve/pki/daemon/key.pem");
+    assert_string_equal(s->permissions_ca, "/etc/brakecurve/pki/daemon/permissions_ca.pem");
+    assert_string_equal(s->governance, "/etc/gov.p7s");
+    assert_string_equal(s->permissions, "/etc/brakecurve/pki/daemon/permissions.p7s");
+    assert_string_equal(s->plugin_dir, "");
+    /* no dds.security: no security */
+    assert_int_equal(parse("{\"format\": \"brakecurve-daemon/1\", \"train_id\": \"t\","
+                           " \"scenario\": \"s\"}",
+                           &c, err),
+                     0);
+    assert_false(c.dds_security.enabled);
+}
+
 typedef struct bad_case {
     const char *text;
     const char *path; /* must appear in the message */
@@ -97,6 +124,17 @@ static void errors_name_file_and_field(void **state)
         {"{\"format\": \"brakecurve-daemon/1\", \"train_id\": \"t\", \"scenario\": \"s\","
          " \"dds\": {\"domain\": -1}}",
          "dds.domain"},
+        /* without a bundle folder every document must be named */
+        {"{\"format\": \"brakecurve-daemon/1\", \"train_id\": \"t\", \"scenario\": \"s\","
+         " \"dds\": {\"security\": {\"identity_ca\": \"a\", \"identity_certificate\": \"b\","
+         " \"private_key\": \"c\", \"permissions_ca\": \"d\", \"permissions\": \"f\"}}}",
+         "dds.security.governance"},
+        {"{\"format\": \"brakecurve-daemon/1\", \"train_id\": \"t\", \"scenario\": \"s\","
+         " \"dds\": {\"security\": {\"dir\": \"p\", \"password\": \"x\"}}}",
+         "password"},
+        {"{\"format\": \"brakecurve-daemon/1\", \"train_id\": \"t\", \"scenario\": \"s\","
+         " \"dds\": {\"security\": {\"dir\": \"\"}}}",
+         "dds.security.dir"},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         bc_daemon_config c;
@@ -116,6 +154,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(minimal_file_takes_the_documented_defaults),
         cmocka_unit_test(full_file_is_read_with_paths_resolved),
+        cmocka_unit_test(security_bundle_folder_gives_every_document_unless_named),
         cmocka_unit_test(errors_name_file_and_field),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -14,7 +14,14 @@ static const char *const top_keys[] = {"format", "train_id", "cycle_ms", "scenar
 static const char *const train_keys[] = {"file", "confidence_level_pct"};
 static const char *const input_keys[] = {"max_age_ms", "can", "dds"};
 static const char *const can_keys[] = {"port", "interface", "log", "dbc"};
-static const char *const dds_keys[] = {"enabled", "domain"};
+static const char *const dds_keys[] = {"enabled", "domain", "security"};
+/* dds.security: a bundle folder and/or the six documents, then the plugins */
+static const char *const sec_keys[] = {"identity_ca", "identity_certificate", "private_key",
+                                       "permissions_ca", "governance", "permissions",
+                                       "dir", "plugin_dir"};
+/* the documents' names in a bundle folder (scripts/make-test-pki) */
+static const char *const sec_files[] = {"identity_ca.pem", "cert.pem", "key.pem",
+                                        "permissions_ca.pem", "governance.p7s", "permissions.p7s"};
 static const char *const rt_keys[] = {"mlock", "priority"};
 static const char *const port_names[] = {"none", "socketcan", "candump"};
 
@@ -87,7 +94,39 @@ static int read_inputs(bc__jctx *c, json_t *in, const char *dir, bc_daemon_confi
     return rc < 0 ? rc : 0;
 }
 
-static int read_small_objects(bc__jctx *c, json_t *doc, bc_daemon_config *d)
+/* dds.security (docs/security.md): every document from "dir" unless named
+ * on its own; without "dir" all six are required. */
+static int read_security(bc__jctx *c, json_t *dds, const char *dir, bc_daemon_config *d)
+{
+    json_t *o = NULL;
+    int rc = bc__jget_object(c, dds, "security", 0, "an object {\"dir\", \"governance\", ...}", &o);
+    if (rc <= 0)
+        return rc;
+    size_t mark = bc__jpath_key(c, "security");
+    bc_daemon_dds_security *s = &d->dds_security;
+    char *const doc[] = {s->identity_ca,    s->identity_certificate, s->private_key,
+                         s->permissions_ca, s->governance,           s->permissions};
+    char bundle[BC_DAEMON_PATH_MAX] = "";
+    rc = bc__jcheck_keys(c, o, sec_keys, N(sec_keys), NULL);
+    if (rc == 0)
+        rc = get_path(c, o, "dir", dir, 0, bundle, sizeof bundle);
+    for (size_t i = 0; rc >= 0 && i < N(sec_files); i++) {
+        rc = get_path(c, o, sec_keys[i], dir, 0, doc[i], BC_DAEMON_PATH_MAX);
+        if (rc == 0 && bundle[0])
+            rc = resolve(c, bundle, sec_files[i], doc[i], BC_DAEMON_PATH_MAX);
+        else if (rc == 0)
+            rc = bc__jerr_at(c, sec_keys[i], -EINVAL, "a path (or \"dir\", a bundle folder)",
+                             "missing");
+    }
+    if (rc >= 0)
+        rc = get_path(c, o, "plugin_dir", dir, 0, s->plugin_dir, sizeof s->plugin_dir);
+    if (rc >= 0)
+        s->enabled = true;
+    bc__jpath_pop(c, mark);
+    return rc < 0 ? rc : 0;
+}
+
+static int read_small_objects(bc__jctx *c, json_t *doc, const char *dir, bc_daemon_config *d)
 {
     json_t *o = NULL;
     int rc = bc__jget_object(c, doc, "dds", 0, "an object {\"enabled\", \"domain\"}", &o);
@@ -98,6 +137,8 @@ static int read_small_objects(bc__jctx *c, json_t *doc, bc_daemon_config *d)
             rc = bc__jget_bool(c, o, "enabled", 0, &d->dds_enabled);
         if (rc >= 0)
             rc = bc__jget_int(c, o, "domain", 0, 232, 0, &d->dds_domain);
+        if (rc >= 0)
+            rc = read_security(c, o, dir, d);
         bc__jpath_pop(c, mark);
     }
     if (rc < 0)
@@ -163,7 +204,7 @@ static int build(bc__jctx *c, json_t *doc, const char *dir, bc_daemon_config *re
         bc__jpath_pop(c, mark);
     }
     if (rc >= 0)
-        rc = read_small_objects(c, doc, &d);
+        rc = read_small_objects(c, doc, dir, &d);
     if (rc < 0)
         return rc;
     snprintf(d.train_id, sizeof d.train_id, "%s", id);

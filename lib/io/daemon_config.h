@@ -13,6 +13,19 @@
 
 typedef enum { BC_CAN_NONE = 0, BC_CAN_SOCKETCAN, BC_CAN_CANDUMP } bc_can_port_kind;
 
+/* dds.security (docs/security.md): the DDS Security documents of the
+ * daemon's identity, each a path ("" in plugin_dir: the build's plugins). */
+typedef struct bc_daemon_dds_security {
+    bool enabled; /* a dds.security object was given */
+    char identity_ca[BC_DAEMON_PATH_MAX];
+    char identity_certificate[BC_DAEMON_PATH_MAX];
+    char private_key[BC_DAEMON_PATH_MAX];
+    char permissions_ca[BC_DAEMON_PATH_MAX];
+    char governance[BC_DAEMON_PATH_MAX];
+    char permissions[BC_DAEMON_PATH_MAX];
+    char plugin_dir[BC_DAEMON_PATH_MAX];
+} bc_daemon_dds_security;
+
 typedef struct bc_daemon_config {
     char train_id[BC_TRAIN_ID_MAX];           /* DDS key, 1-31 characters */
     int cycle_ms;                             /* 10-200, default 100 */
@@ -26,6 +39,7 @@ typedef struct bc_daemon_config {
     char dbc_path[BC_DAEMON_PATH_MAX];        /* signal database, required with CAN */
     bool dds_enabled;                         /* dds.enabled, default true */
     int dds_domain;                           /* dds.domain 0-232, default 0 */
+    bc_daemon_dds_security dds_security;      /* dds.security, default none */
     bool dds_inputs; /* inputs.dds: take SpeedPosition/BrakePipe/MA from DDS */
     bool mlock;      /* realtime.mlock, default true */
     int rt_priority; /* realtime.priority: 0 = no SCHED_FIFO, 1-99 */

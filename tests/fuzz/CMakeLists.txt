@@ -27,6 +27,8 @@ bc_fuzz_target(fuzz_measured_csv -create_missing_dirs=1 ${CMAKE_CURRENT_BINARY_D
   ${PROJECT_SOURCE_DIR}/tests/data/measured)
 bc_fuzz_target(fuzz_summary_csv -create_missing_dirs=1 ${CMAKE_CURRENT_BINARY_DIR}/corpus_summary
   ${PROJECT_SOURCE_DIR}/sim-feeds/measured)
+bc_fuzz_target(fuzz_daemon_config -create_missing_dirs=1 ${CMAKE_CURRENT_BINARY_DIR}/corpus_daemon_config
+  ${PROJECT_SOURCE_DIR}/tests/data/daemon-config)
 bc_fuzz_target(fuzz_sweep_profile -create_missing_dirs=1 ${CMAKE_CURRENT_BINARY_DIR}/corpus_profile
   ${PROJECT_SOURCE_DIR}/sim-feeds/profiles ${PROJECT_SOURCE_DIR}/tests/data/sweep)
 target_link_libraries(fuzz_sweep_profile PRIVATE bc_sweep)

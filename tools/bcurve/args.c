@@ -1,5 +1,7 @@
 #include "args.h"
 
+#include "dds.h"
+#include "dds_security.h"
 #include "physics/pipe.h"
 
 #include <errno.h>
@@ -134,4 +136,17 @@ void bc_args_xml_text(FILE *out, const char *s)
             fputc(*s, out);
         }
     }
+}
+
+int bc_args_dds_security(const char *cmd, const char *dir, struct bc_dds_config *cfg)
+{
+    static bc_dds_security sec; /* one identity per process */
+    char err[BC_DDS_SECURITY_PATH_MAX + 200];
+    if (dir == NULL)
+        return 0;
+    if (bc_dds_config_secure(cfg, dir, &sec, err, sizeof err) < 0) {
+        bc_args_error(cmd, "--security %s: %s", dir, err);
+        return -1;
+    }
+    return 0;
 }

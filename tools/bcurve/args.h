@@ -52,6 +52,14 @@ int bc_args_set(const char *cmd, const char *option, const char *text, const cha
 /* Write s as SVG/XML text (&, <, >, " escaped). */
 void bc_args_xml_text(FILE *out, const char *s);
 
+struct bc_dds_config;
+
+/* `--security DIR` of a DDS command: load the identity bundle DIR
+ * (lib/ddsio/dds_security.h) into the process's one bundle and set
+ * cfg->security; NULL dir: nothing. -1 after a one-line error naming the
+ * document and the file. */
+int bc_args_dds_security(const char *cmd, const char *dir, struct bc_dds_config *cfg);
+
 /* Subcommands: return the process exit code. argv[0] is the subcommand name. */
 int bc_cmd_stop(int argc, char **argv);
 int bc_cmd_formula(int argc, char **argv);

@@ -40,7 +40,8 @@
 
 static const char help[] =
     "usage: bcurve feed RUN.csv --dbc FILE.dbc --out OUT.candump [OPTIONS]\n"
-    "       bcurve feed RUN.csv --dds [--train-id ID] [--domain N] [--speed F] [OPTIONS]\n"
+    "       bcurve feed RUN.csv --dds [--train-id ID] [--domain N] [--speed F]\n"
+    "                         [--security DIR] [OPTIONS]\n"
     "\n"
     "Turn a measured run (measured-run CSV v1, shared/docs/FORMATS.md section 1;\n"
     "e.g. the --trace of 'bcurve stop') into a candump -l log (FORMATS.md section\n"
@@ -100,6 +101,8 @@ static const char help[] =
     "  --domain N              with --dds: DDS domain id 0..230 (default 0)\n"
     "  --speed F               with --dds: publish F times faster than real time,\n"
     "                          0.01..1000 (default 1)\n"
+    "  --security DIR          with --dds: DDS Security with the identity bundle DIR\n"
+    "                          (a sensor gateway's: docs/security.md)\n"
     "  --help                  this text\n"
     "\n"
     "DDS (--dds; docs/dds.md, docs/daemon.md \"Inputs\"): every period one\n"
@@ -125,7 +128,7 @@ static const char help[] =
     "LOG' (see 'bcurve feed --replay LOG --help').\n";
 
 typedef struct feed_args {
-    const char *run_path, *dbc_path, *out_path, *iface, *train_id;
+    const char *run_path, *dbc_path, *out_path, *iface, *train_id, *security;
     double start_epoch_s, period_ms, start_m, cruise_s, over_m, under_m, domain, speed;
     int have_over, have_under, dds;
 } feed_args;
@@ -224,6 +227,10 @@ static int parse_args(int argc, char **argv, feed_args *a)
         } else if ((m = BC_ARGS_OPT("--speed")) != 0) {
             if (opt_number(m, "--speed", val, 0.01, 1000.0, &a->speed) < 0)
                 return -1;
+        } else if ((m = BC_ARGS_OPT("--security")) != 0) {
+            if (m < 0)
+                return -1;
+            a->security = val;
         } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
             bc_args_error(CMD, "unknown argument '%s' (try 'bcurve feed --help')", argv[i]);
             return -1;
@@ -522,12 +529,16 @@ static int publish_dds(const feed_args *a, feed *f, int64_t period_us, uint64_t 
     c.domain_id = (int)a->domain;
     c.readers = 0;
     c.writers = BC_DDS_BIT(BC_DDS_SPEED_POSITION) | BC_DDS_BIT(BC_DDS_BRAKE_PIPE);
+    if (bc_args_dds_security(CMD, a->security, &c) < 0)
+        return -1;
     int rc = bc_dds_open(&dds, &c);
     if (rc < 0) {
         bc_args_error(CMD,
                       "--dds: domain %d: cannot create the participant (%s); check "
-                      "CYCLONEDDS_URI",
-                      c.domain_id, strerror(-rc));
+                      "CYCLONEDDS_URI%s",
+                      c.domain_id, strerror(-rc),
+                      rc == -EACCES ? " and the --security documents (Cyclone's message above)"
+                                    : "");
         return -1;
     }
     rc = bc_dds_wait_matched(&dds, BC_DDS_SPEED_POSITION, 1, DDS_MATCH_TIMEOUT_NS);

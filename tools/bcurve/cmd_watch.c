@@ -24,6 +24,7 @@
 
 static const char help[] =
     "usage: bcurve watch [--train-id ID] [--domain N] [--json] [--count N] [--timeout-s T]\n"
+    "                    [--security DIR]\n"
     "\n"
     "Subscribe to the DDS topics brakecurve/SupervisionLimits and brakecurve/Health\n"
     "(docs/dds.md) and print one line per sample as it arrives: for the limits the\n"
@@ -39,6 +40,9 @@ static const char help[] =
     "                  under their IDL names, SI units, null for NaN\n"
     "  --count N       exit after N samples (both topics together), N >= 1\n"
     "  --timeout-s T   exit after T seconds, 0 < T <= 86400\n"
+    "  --security DIR  DDS Security with the identity bundle DIR (identity_ca.pem,\n"
+    "                  cert.pem, key.pem, permissions_ca.pem, governance.p7s,\n"
+    "                  permissions.p7s: docs/security.md), e.g. the display's\n"
     "  --help          this text\n"
     "\n"
     "Without --count and --timeout-s it runs until interrupted (SIGINT, SIGTERM).\n"
@@ -52,6 +56,7 @@ typedef struct watch_args {
     bool json;
     long count;       /* 0: unlimited */
     double timeout_s; /* 0: none */
+    const char *security; /* identity bundle, NULL: none */
 } watch_args;
 
 static volatile sig_atomic_t interrupted;
@@ -64,7 +69,8 @@ static void on_signal(int sig)
 
 static int parse(int argc, char **argv, watch_args *ret)
 {
-    watch_args a = {.train_id = NULL, .domain = 0, .json = false, .count = 0, .timeout_s = 0};
+    watch_args a = {
+        .train_id = NULL, .domain = 0, .json = false, .count = 0, .timeout_s = 0, .security = NULL};
     bool seen_train = false, seen_domain = false, seen_count = false, seen_timeout = false;
     for (int i = 1; i < argc; i++) {
         const char *v = NULL;
@@ -98,6 +104,10 @@ static int parse(int argc, char **argv, watch_args *ret)
             }
             a.domain = (int)x;
             seen_domain = true;
+        } else if ((m = bc_args_match(CMD, argc, argv, &i, "--security", &v)) != 0) {
+            if (m < 0)
+                return -1;
+            a.security = v;
         } else if ((m = bc_args_match(CMD, argc, argv, &i, "--count", &v)) != 0) {
             if (m < 0 || bc_args_number_in(CMD, "--count", v, 1, 1e9, &x) < 0)
                 return -1;
@@ -342,7 +352,9 @@ int bc_cmd_watch(int argc, char **argv)
     cfg.readers = BC_DDS_BIT(BC_DDS_SUPERVISION_LIMITS) | BC_DDS_BIT(BC_DDS_HEALTH);
     cfg.writers = 0;
     cfg.reader_depth = WATCH_DEPTH;
-    bc_dds dds;
+    if (bc_args_dds_security(CMD, a.security, &cfg) < 0)
+        return BC_EXIT_FAILURE;
+    static bc_dds dds;
     int rc = bc_dds_open(&dds, &cfg);
     if (rc < 0) {
         fprintf(stderr, "bcurve: DDS domain %d: cannot subscribe: %s\n", a.domain, strerror(-rc));

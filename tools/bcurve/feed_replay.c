@@ -28,7 +28,7 @@
 
 static const char help[] =
     "usage: bcurve feed --replay LOG --dds --dbc FILE.dbc [--train-id ID] [--domain N]\n"
-    "                   [--rate X | --as-fast-as-possible]\n"
+    "                   [--rate X | --as-fast-as-possible] [--security DIR]\n"
     "       bcurve feed --replay LOG --can IFACE [--rate X | --as-fast-as-possible]\n"
     "\n"
     "Pace an existing candump -l log (shared/docs/FORMATS.md section 2; e.g. the\n"
@@ -57,6 +57,8 @@ static const char help[] =
     "  --train-id ID            with --dds: train id, 1..31 characters (default demo)\n"
     "  --domain N               with --dds: DDS domain id 0..230 (default 0)\n"
     "  --rate X                 X times real time, 0.01..1000 (default 1)\n"
+    "  --security DIR           with --dds: DDS Security with the identity bundle DIR\n"
+    "                           (a sensor gateway's: docs/security.md)\n"
     "  --as-fast-as-possible    no waiting between frames (a DDS reader that keeps\n"
     "                           only the newest sample sees few of them)\n"
     "  --help                   this text\n"
@@ -70,7 +72,7 @@ static const char help[] =
     "within 30 s, a write error), 2 wrong arguments.\n";
 
 typedef struct replay_args {
-    const char *log_path, *dbc_path, *can_iface, *train_id;
+    const char *log_path, *dbc_path, *can_iface, *train_id, *security;
     double domain, rate;
     int dds, fast;
 } replay_args;
@@ -132,6 +134,10 @@ static int parse_args(int argc, char **argv, replay_args *a)
             if (m < 0 || bc_args_whole_in(CMD, "--domain", val, 0, BC_DDS_DOMAIN_MAX, &d) < 0)
                 return -1;
             a->domain = (double)d;
+        } else if ((m = bc_args_match(CMD, argc, argv, &i, "--security", &val)) != 0) {
+            if (m < 0)
+                return -1;
+            a->security = val;
         } else if ((m = bc_args_match(CMD, argc, argv, &i, "--rate", &val)) != 0) {
             if (m < 0 || bc_args_number_in(CMD, "--rate", val, 0.01, 1000.0, &a->rate) < 0)
                 return -1;
@@ -270,6 +276,8 @@ static int open_outputs(const replay_args *a, replay *r, bc_dbc *db)
     c.domain_id = (int)a->domain;
     c.readers = 0;
     c.writers = BC_DDS_BIT(BC_DDS_SPEED_POSITION) | BC_DDS_BIT(BC_DDS_BRAKE_PIPE);
+    if (bc_args_dds_security(CMD, a->security, &c) < 0)
+        return -1;
     int rc = bc_dds_open(&r->dds, &c);
     if (rc < 0) {
         bc_args_error(CMD,
