@@ -118,6 +118,13 @@ target_link_libraries(dds_pub_inputs PRIVATE bc_dds)
 add_test(NAME daemon_dds_inputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-dds-input-tests.sh
   $<TARGET_FILE:brakecurved> $<TARGET_FILE:bcurve> ${PROJECT_SOURCE_DIR} 62 $<TARGET_FILE:dds_pub_inputs>)
 set_tests_properties(daemon_dds_inputs PROPERTIES TIMEOUT 120)
+# DDS Security (docs/security.md) with the test PKI of scripts/make-test-pki
+# (domain 66): intruders change nothing, the trackside identity does, fake
+# limits reach no display, bad documents stop the start.
+add_test(NAME daemon_dds_security COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-dds-security-tests.sh
+  $<TARGET_FILE:brakecurved> $<TARGET_FILE:bcurve> ${PROJECT_SOURCE_DIR} 66
+  $<TARGET_FILE:dds_pub_inputs> $<TARGET_FILE:dds_pub_limits>)
+set_tests_properties(daemon_dds_security PROPERTIES TIMEOUT 240)
 # `bcurve feed --replay`: the demo's log paced onto DDS into brakecurved, with
 # bcurve watch (domain 63); onto SocketCAN (skipped, exit 77, without AF_CAN).
 add_test(NAME feed_replay_dds COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-feed-replay-tests.sh

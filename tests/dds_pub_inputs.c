@@ -7,7 +7,7 @@
  *
  * usage: dds_pub_inputs --domain N --train-id ID [--gap-s S] [--linger-s S]
  *                       [--security DIR] [--flood-train-data N] [--flood-odometry N]
- *                       [--flood-trains K] [CASE...]
+ *                       [--flood-trains K] [--match-timeout-s S] [CASE...]
  * CASE (the values are the test's, docs/daemon.md "Inputs", "Train data"):
  *   ma-eoa-2000             level 2, EoA 2000 m, SvL 2050 m, fixed release 20 km/h,
  *                           flat, 100 km/h from 0 m: valid
@@ -24,7 +24,8 @@
  *                           and 64 MRSP elements (100 km/h, 90 km/h every 40 m from
  *                           0 m): valid, the largest MA the IDL holds
  *   ma-eoa-1e6              ma-eoa-2000 with EoA 1e6 m, SvL 1e6 + 50 m (an intruder's)
- * --security DIR: DDS Security with the identity bundle DIR (docs/security.md).
+ * --security DIR: DDS Security with the identity bundle DIR (docs/security.md);
+ * --match-timeout-s: how long to wait for the daemon's readers (default 30).
  * Floods (docs/dds.md, "Resource limits"), before the cases: --flood-train-data N
  * publishes N valid TrainData samples (td-lambda-150) of N other trains
  * ("flood-0" ...), each acknowledged, --flood-odometry N publishes N
@@ -32,7 +33,7 @@
  * (default N: every sample a new train) as fast as the writer goes; the
  * handle's own train is never among them. Prints "flooded N TOPIC".
  * Prints "published CASE" per sample. Exit: 0, 1 DDS failed or no reader in
- * 30 s, 2 wrong arguments. */
+ * time, 2 wrong arguments. */
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -43,7 +44,6 @@
 #include "dds_security.h"
 
 #define ACK_TIMEOUT_NS DDS_SECS(5)
-#define MATCH_TIMEOUT_NS DDS_SECS(30)
 
 static const double kmh = 1.0 / 3.6;
 
@@ -175,7 +175,7 @@ int main(int argc, char **argv)
 {
     const char *train = NULL;
     long domain = -1;
-    double gap_s = 0.5, linger_s = 0.0;
+    double gap_s = 0.5, linger_s = 0.0, match_s = 30.0;
     const char *security = NULL;
     long flood_td = 0, flood_sp = 0, flood_trains = 0;
     int first_case = argc;
@@ -190,6 +190,8 @@ int main(int argc, char **argv)
             linger_s = strtod(argv[++i], NULL);
         } else if (strcmp(argv[i], "--security") == 0 && i + 1 < argc) {
             security = argv[++i];
+        } else if (strcmp(argv[i], "--match-timeout-s") == 0 && i + 1 < argc) {
+            match_s = strtod(argv[++i], NULL);
         } else if (strcmp(argv[i], "--flood-train-data") == 0 && i + 1 < argc) {
             flood_td = strtol(argv[++i], NULL, 10);
         } else if (strcmp(argv[i], "--flood-odometry") == 0 && i + 1 < argc) {
@@ -201,7 +203,7 @@ int main(int argc, char **argv)
             break;
         }
     }
-    if (train == NULL || domain < 0 || gap_s < 0 || linger_s < 0 || flood_td < 0 || flood_sp < 0 ||
+    if (train == NULL || domain < 0 || gap_s < 0 || linger_s < 0 || !(match_s > 0) || flood_td < 0 || flood_sp < 0 ||
         flood_trains < 0 || (first_case == argc && flood_td == 0 && flood_sp == 0)) {
         fprintf(stderr, "dds_pub_inputs: needs --domain N --train-id ID and a CASE or a flood\n");
         return 2;
@@ -235,11 +237,11 @@ int main(int argc, char **argv)
         return 1;
     }
     int status = 1;
-    if (bc_dds_wait_matched(&dds, BC_DDS_MOVEMENT_AUTHORITY, 1, MATCH_TIMEOUT_NS) < 0 ||
-        bc_dds_wait_matched(&dds, BC_DDS_TRAIN_DATA, 1, MATCH_TIMEOUT_NS) < 0 ||
-        (flood_sp > 0 &&
-         bc_dds_wait_matched(&dds, BC_DDS_SPEED_POSITION, 1, MATCH_TIMEOUT_NS) < 0)) {
-        fprintf(stderr, "dds_pub_inputs: no reader matched within 30 s\n");
+    const int64_t match_ns = (int64_t)(match_s * 1e9);
+    if (bc_dds_wait_matched(&dds, BC_DDS_MOVEMENT_AUTHORITY, 1, match_ns) < 0 ||
+        bc_dds_wait_matched(&dds, BC_DDS_TRAIN_DATA, 1, match_ns) < 0 ||
+        (flood_sp > 0 && bc_dds_wait_matched(&dds, BC_DDS_SPEED_POSITION, 1, match_ns) < 0)) {
+        fprintf(stderr, "dds_pub_inputs: no reader matched within %g s\n", match_s);
         goto out;
     }
     if (flood_td > 0) {
