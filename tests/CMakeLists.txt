@@ -178,3 +178,10 @@ add_test(NAME daemon_alloc COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-a
   $<TARGET_FILE:brakecurved> $<TARGET_FILE:bcurve> $<TARGET_FILE:alloc_count> ${PROJECT_SOURCE_DIR} 64
   ${BC_ALLOC_SANITIZED})
 set_tests_properties(daemon_alloc PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+# Floods of other trains' TrainData and odometry (domain 67): the daemon's
+# memory stays flat and its own train's feed applied (docs/dds.md, "Resource
+# limits"); skipped in sanitizer builds like daemon_alloc.
+add_test(NAME daemon_dds_flood COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-dds-flood-tests.sh
+  $<TARGET_FILE:brakecurved> $<TARGET_FILE:bcurve> ${PROJECT_SOURCE_DIR} 67
+  $<TARGET_FILE:dds_pub_inputs> ${BC_ALLOC_SANITIZED})
+set_tests_properties(daemon_dds_flood PROPERTIES TIMEOUT 240 SKIP_RETURN_CODE 77)
