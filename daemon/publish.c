@@ -21,6 +21,7 @@
 #include "daemon.h"
 #include "dds.h"
 #include "dds_security.h"
+#include "stats/sort.h"
 
 #define BC_PUBLISH_RING 16
 
@@ -251,7 +252,7 @@ static void publish_health(bc_daemon *d, bc_dds *dds, int64_t now_ns)
     uint32_t n = d->cycle_stats.n < BC_STATS_WINDOW ? d->cycle_stats.n : BC_STATS_WINDOW;
     static uint32_t sorted[BC_STATS_WINDOW];
     memcpy(sorted, d->cycle_stats.us, n * sizeof *sorted);
-    qsort(sorted, n, sizeof *sorted, cmp_u32);
+    bc_sort(sorted, n, sizeof *sorted, cmp_u32); /* qsort mallocs for 256 and more */
     h->stats_cycles = n;
     if (n) {
         h->cycle_time_min_us = sorted[0];

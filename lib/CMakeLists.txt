@@ -1,7 +1,7 @@
 # The pure library: physics, statistics and file parsers. No global state,
 # no I/O beyond what the caller hands in. GSL is deliberately not linked.
 add_library(bc_physics STATIC
-  stats/student_t.c stats/rng.c
+  stats/student_t.c stats/rng.c stats/sort.c
   physics/adhesion.c
   physics/resistance.c
   physics/friction.c

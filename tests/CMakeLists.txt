@@ -19,7 +19,7 @@ foreach(t IN ITEMS
     test_etcs_model test_conversion test_margins test_scenario test_curve test_limits
     test_targets test_onboard test_supervise test_gamma_physics
     test_daemon_config test_measured_csv test_candump test_dbc test_montecarlo
-    test_montecarlo_sources test_montecarlo_check)
+    test_montecarlo_sources test_montecarlo_check test_sort)
   bc_unit_test(${t})
 endforeach()
 # The KORAIL campaign check samples every source (a stop plan per stop):
@@ -29,8 +29,9 @@ if(BC_SANITIZE)
     ENVIRONMENT "CMOCKA_MESSAGE_OUTPUT=stdout;BC_MC_TEST_RUNS=300")
 endif()
 
-# test_onboard counts allocations of the steady cycle.
+# test_onboard counts allocations of the steady cycle, test_sort those of bc_sort.
 target_link_options(test_onboard PRIVATE -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc)
+target_link_options(test_sort PRIVATE -Wl,--wrap=malloc)
 
 # The command-line contract (options, exit codes, outputs).
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run-cli-tests.sh
@@ -176,7 +177,7 @@ if(BC_SANITIZE)
 endif()
 add_test(NAME daemon_alloc COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-alloc-tests.sh
   $<TARGET_FILE:brakecurved> $<TARGET_FILE:bcurve> $<TARGET_FILE:alloc_count> ${PROJECT_SOURCE_DIR} 64
-  ${BC_ALLOC_SANITIZED})
+  $<TARGET_FILE:dds_pub_inputs> ${BC_ALLOC_SANITIZED})
 set_tests_properties(daemon_alloc PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
 # Floods of other trains' TrainData and odometry (domain 67): the daemon's
 # memory stays flat and its own train's feed applied (docs/dds.md, "Resource

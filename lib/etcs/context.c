@@ -13,6 +13,7 @@
 #include "etcs/conversion.h"
 #include "etcs/margins.h"
 #include "physics/units.h"
+#include "stats/sort.h"
 
 static int fail(bc_etcs_diag *diag, int rc, const char *path, const char *fmt, ...)
     __attribute__((format(printf, 4, 5)));
@@ -72,7 +73,9 @@ static int keys_add(double *keys, int *n, int cap, const bc_step_fn *f)
  * new count. */
 static int keys_unique(double *keys, int n)
 {
-    qsort(keys, (size_t)n, sizeof *keys, cmp_double);
+    /* no allocation: a context is prepared in the loop (glibc's qsort mallocs
+     * for 128 doubles and more, e.g. 64 gradients' breaks) */
+    bc_sort(keys, (size_t)n, sizeof *keys, cmp_double);
     int m = 0;
     for (int k = 0; k < n; k++) {
         if (m == 0 || keys[k] != keys[m - 1])

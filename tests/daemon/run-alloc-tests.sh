@@ -6,16 +6,19 @@
 # start-up, with DDS publication on loopback (the DDS writer thread and
 # Cyclone's own threads may allocate: they are not the loop) and
 #   1. the CAN inputs replayed in real time from the demo log,
-#   2. DDS inputs (SpeedPosition and BrakePipe from `bcurve feed --dds`).
+#   2. DDS inputs (SpeedPosition and BrakePipe from `bcurve feed --dds`),
+#   3. the same with the largest movement authority the IDL holds (64
+#      gradient and 64 MRSP elements, from dds_pub_inputs before the window).
 # Skipped (exit 77) in sanitizer builds: ASan owns malloc.
-# Usage: run-alloc-tests.sh BRAKECURVED BCURVE SHIM SOURCE_DIR DOMAIN [sanitized]
+# Usage: run-alloc-tests.sh BRAKECURVED BCURVE SHIM SOURCE_DIR DOMAIN PUB_INPUTS [sanitized]
 set -u
 D="$1"
 BC="$2"
 SHIM="$3"
 SRC="$4"
 DOMAIN="$5"
-if [ "${6:-}" = sanitized ]; then
+PUB="$6"
+if [ "${7:-}" = sanitized ]; then
   echo "SKIP: the allocation count needs the plain allocator (this is a sanitizer build)"
   exit 77
 fi
@@ -67,4 +70,25 @@ accepted="$(grep '"topic":"Health"' "$TMP/rec.jsonl" | tail -n 1 | sed -n 's/.*"
 n="$(count "$TMP/dds.count")"
 [ "$rc" -eq 0 ] && [ "$n" = 0 ] && ok "DDS inputs and outputs: 0 allocations in the loop over 35 cycles" \
   || bad "DDS inputs: $n allocations in the loop thread (expected 0)"
+
+# --- 3. DDS inputs and a 64 x 64 movement authority, applied before the window
+"$BC" feed "$TMP/k.csv" --dds --train-id demo --domain "$DOMAIN" --speed 1 --cruise-s 20 \
+  > "$TMP/feed3.out" 2> "$TMP/feed3.err" &
+pids+=($!)
+sleep 0.5
+BC_ALLOC_FROM_MS=4000 BC_ALLOC_TO_MS=7500 BC_ALLOC_OUT="$TMP/ma.count" LD_PRELOAD="$SHIM" \
+  "$D" --config "$TMP/dds.conf" --cycles 80 --record "$TMP/rec3.jsonl" > "$TMP/d3.out" 2> "$TMP/d3.err" &
+d_pid=$!
+pids+=($d_pid)
+for _ in $(seq 600); do [ -s "$TMP/rec3.jsonl" ] && break; sleep 0.1; done
+"$PUB" --domain "$DOMAIN" --train-id demo --gap-s 0 ma-64x64 > "$TMP/p3.out" 2> "$TMP/p3.err" \
+  || bad "dds_pub_inputs ma-64x64: $(cat "$TMP/p3.err")"
+wait "$d_pid"
+rc=$?
+[ "$rc" -eq 0 ] && ok "daemon with the 64 x 64 MA ran 80 cycles (exit 0)" || bad "daemon exit $rc: $(cat "$TMP/d3.err")"
+ma="$(grep '"topic":"Health"' "$TMP/rec3.jsonl" | tail -n 1 | grep -o '"movement_authority":{"accepted":[0-9]*')"
+[ "$ma" = '"movement_authority":{"accepted":1' ] && ok "the 64 x 64 MA was applied" || bad "MA not applied: ${ma:-none}"
+n="$(count "$TMP/ma.count")"
+[ "$rc" -eq 0 ] && [ "$n" = 0 ] && ok "64 gradients and 64 MRSP elements: 0 allocations in the loop over 35 cycles" \
+  || bad "64 x 64 MA: $n allocations in the loop thread (expected 0)"
 finish
