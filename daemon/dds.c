@@ -274,7 +274,8 @@ static int create_reader(bc_dds *dds, const bc_dds_config *cfg, bc_dds_topic t)
         /* set before the reader exists (Cyclone: filters are not thread-safe
          * against a running reader) */
         dds->filter[t].train_id = dds->train_id;
-        dds_return_t fr = dds_set_topic_filter_and_arg(dds->topic[t], train_filter, &dds->filter[t]);
+        dds_return_t fr =
+            dds_set_topic_filter_and_arg(dds->topic[t], train_filter, &dds->filter[t]);
         if (fr < 0)
             return errno_of(fr);
     }

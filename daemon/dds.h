@@ -116,8 +116,8 @@ void bc_dds_config_default(bc_dds_config *ret);
 
 /* The content filter of one reader: its train id and what it dropped. */
 typedef struct bc_dds_filter {
-    const char *train_id;  /* the handle's */
-    atomic_ulong dropped;  /* samples of other trains (Cyclone's receive thread counts) */
+    const char *train_id; /* the handle's */
+    atomic_ulong dropped; /* samples of other trains (Cyclone's receive thread counts) */
 } bc_dds_filter;
 
 /* A handle must stay where bc_dds_open put it until bc_dds_close: the

@@ -192,7 +192,8 @@ void bc_publish_close(bc_daemon *d)
     for (int t = 0; t < BC_DDS_TOPICS; t++)
         foreign += bc_dds_foreign_dropped(d->dds, (bc_dds_topic)t);
     if (foreign > 0)
-        fprintf(stderr, "brakecurved: DDS: %lu samples of other trains dropped by the train-id filter\n",
+        fprintf(stderr,
+                "brakecurved: DDS: %lu samples of other trains dropped by the train-id filter\n",
                 foreign);
     bc_dds_close(d->dds);
     free(d->dds);

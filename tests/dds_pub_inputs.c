@@ -130,7 +130,6 @@ static int make_case(const char *name, brakecurve_MovementAuthority *m, brakecur
     return -1;
 }
 
-
 /* n samples of topic t, each of another train than the handle's
  * (round-robin over k ids), written past bc_dds_write (which only writes
  * the handle's train) on the handle's writer. Returns 0 or a negative
@@ -203,8 +202,9 @@ int main(int argc, char **argv)
             break;
         }
     }
-    if (train == NULL || domain < 0 || gap_s < 0 || linger_s < 0 || !(match_s > 0) || flood_td < 0 || flood_sp < 0 ||
-        flood_trains < 0 || (first_case == argc && flood_td == 0 && flood_sp == 0)) {
+    if (train == NULL || domain < 0 || gap_s < 0 || linger_s < 0 || !(match_s > 0) ||
+        flood_td < 0 || flood_sp < 0 || flood_trains < 0 ||
+        (first_case == argc && flood_td == 0 && flood_sp == 0)) {
         fprintf(stderr, "dds_pub_inputs: needs --domain N --train-id ID and a CASE or a flood\n");
         return 2;
     }

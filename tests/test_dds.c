@@ -2,7 +2,9 @@
  * loopback interface: every input and output type comes back as published,
  * the newest sample of the own train wins, a late joiner gets the last
  * SupervisionLimits, a deleted writer participant shows as publisher gone, a
- * silent feed misses its deadline, and taking allocates nothing.
+ * silent feed misses its deadline, taking allocates nothing, other trains'
+ * samples are filtered out on arrival, and DDS Security documents are
+ * checked by kind before a participant is made with them.
  *
  * Each test runs on its own DDS domain (BC_TEST_DDS_DOMAIN + k, distinct
  * from every other ctest entry's) with the loopback-only CYCLONEDDS_URI set
@@ -25,6 +27,7 @@
 #include <unistd.h>
 
 #include "dds.h"
+#include "dds_security.h"
 
 #ifndef BC_TEST_DDS_DOMAIN
 #define BC_TEST_DDS_DOMAIN 100
@@ -350,6 +353,9 @@ static void each_output_is_taken_back_as_published(void **state)
     bc_dds_close(&monitor);
 }
 
+/* Another train's samples never reach a reader with a train id: the
+ * train-id filter drops (and counts) them as they arrive (docs/dds.md,
+ * "Resource limits"). */
 static void take_keeps_the_newest_of_the_own_train(void **state)
 {
     (void)state;
@@ -379,7 +385,9 @@ static void take_keeps_the_newest_of_the_own_train(void **state)
     assert_string_equal(back.train_id, "train-1");
     assert_int_equal(back.version, 3);
     assert_int_equal(info.superseded, 2);
-    assert_int_equal(info.other_trains, 1);
+    assert_int_equal(info.other_trains, 0);
+    assert_int_equal(bc_dds_foreign_dropped(&daemon, BC_DDS_TRAIN_DATA), 1);
+    assert_int_equal(bc_dds_foreign_dropped(&daemon, BC_DDS_SPEED_POSITION), 0);
     assert_int_equal(bc_dds_take_train_data(&daemon, &back, &info), 0);
     bc_dds_close(&feed);
     bc_dds_close(&other);
@@ -584,6 +592,85 @@ static void takes_and_status_queries_allocate_nothing(void **state)
     bc_dds_close(&d);
 }
 
+/* write text to dir/name */
+static void put(const char *dir, const char *name, const char *text)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fputs(text, f);
+    assert_int_equal(fclose(f), 0);
+}
+
+/* bc_dds_security_load_dir names the document and the file of the first
+ * problem: missing, empty, of the wrong kind, the plugins absent. */
+static void security_documents_are_checked_by_kind(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/bc-test-dds-sec-XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    static const char cert[] = "-----BEGIN CERTIFICATE-----\nMIIB\n-----END CERTIFICATE-----\n";
+    static const char key[] = "-----BEGIN PRIVATE KEY-----\nMIGH\n-----END PRIVATE KEY-----\n";
+    static const char gov[] = "MIME-Version: 1.0\nContent-Type: multipart/signed; "
+                              "protocol=\"application/x-pkcs7-signature\"\n\n<dds>"
+                              "<domain_access_rules/></dds>\n";
+    static const char perm[] = "MIME-Version: 1.0\nContent-Type: multipart/signed; "
+                               "protocol=\"application/x-pkcs7-signature\"\n\n<dds>"
+                               "<permissions/></dds>\n";
+    bc_dds_security s;
+    char err[BC_DDS_SECURITY_PATH_MAX + 200];
+    assert_int_equal(bc_dds_security_load_dir(dir, &s, err, sizeof err), -ENOENT);
+    assert_non_null(strstr(err, "dds.security.identity_ca: "));
+    assert_non_null(strstr(err, "/identity_ca.pem"));
+    put(dir, "identity_ca.pem", cert);
+    put(dir, "cert.pem", "");
+    assert_int_equal(bc_dds_security_load_dir(dir, &s, err, sizeof err), -EINVAL);
+    assert_non_null(strstr(err, "dds.security.identity_certificate: "));
+    assert_non_null(strstr(err, "0 bytes"));
+    put(dir, "cert.pem", key);
+    assert_int_equal(bc_dds_security_load_dir(dir, &s, err, sizeof err), -EINVAL);
+    assert_non_null(strstr(err, "not a PEM certificate"));
+    put(dir, "cert.pem", cert);
+    put(dir, "key.pem",
+        "-----BEGIN ENCRYPTED PRIVATE KEY-----\nx\n-----END ENCRYPTED PRIVATE KEY-----\n");
+    assert_int_equal(bc_dds_security_load_dir(dir, &s, err, sizeof err), -EINVAL);
+    assert_non_null(strstr(err, "dds.security.private_key: "));
+    put(dir, "key.pem", key);
+    put(dir, "permissions_ca.pem", cert);
+    put(dir, "governance.p7s", perm); /* a grant where the governance belongs */
+    assert_int_equal(bc_dds_security_load_dir(dir, &s, err, sizeof err), -EINVAL);
+    assert_non_null(strstr(err, "not a governance document"));
+    put(dir, "governance.p7s", gov);
+    put(dir, "permissions.p7s", "<dds><permissions/></dds>\n"); /* unsigned */
+    assert_int_equal(bc_dds_security_load_dir(dir, &s, err, sizeof err), -EINVAL);
+    assert_non_null(strstr(err, "not an S/MIME signed document"));
+    put(dir, "permissions.p7s", perm);
+    /* every document of its kind, the build's plugins (or none found: the
+     * loader's path, not checked) */
+    assert_int_equal(bc_dds_security_load_dir(dir, &s, err, sizeof err), 0);
+    assert_string_equal(s.path[BC_DDS_SEC_GOVERNANCE] + strlen(dir), "/governance.p7s");
+    assert_string_equal(s.path[BC_DDS_SEC_PRIVATE_KEY] + strlen(dir), "/key.pem");
+    snprintf(s.plugin_dir, sizeof s.plugin_dir, "%s", dir);
+    assert_int_equal(bc_dds_security_check(&s, err, sizeof err), -ENOENT);
+    assert_non_null(strstr(err, "libdds_security_auth.so"));
+    /* a handle refuses such documents before Cyclone sees them */
+    bc_dds_config cfg;
+    bc_dds_config_default(&cfg);
+    cfg.train_id = "t";
+    cfg.security = &s;
+    bc_dds d;
+    assert_int_equal(bc_dds_open(&d, &cfg), -ENOENT);
+    const char *const names[] = {"identity_ca.pem",    "cert.pem",       "key.pem",
+                                 "permissions_ca.pem", "governance.p7s", "permissions.p7s"};
+    char path[512];
+    for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
+        snprintf(path, sizeof path, "%s/%s", dir, names[i]);
+        unlink(path);
+    }
+    rmdir(dir);
+}
+
 int main(void)
 {
     /* Before the first participant: Cyclone reads it when a domain starts. */
@@ -599,6 +686,7 @@ int main(void)
         cmocka_unit_test(deleting_the_writer_participant_shows_the_publisher_gone),
         cmocka_unit_test(a_silent_speed_feed_misses_its_deadline),
         cmocka_unit_test(takes_and_status_queries_allocate_nothing),
+        cmocka_unit_test(security_documents_are_checked_by_kind),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

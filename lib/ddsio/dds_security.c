@@ -18,18 +18,18 @@
 /* Larger than any certificate or document this project makes (a few kB). */
 #define MAX_DOCUMENT_BYTES (1024L * 1024L)
 
-static const char *const keys[BC_DDS_SEC_DOCUMENTS] = {
-    "identity_ca", "identity_certificate", "private_key", "permissions_ca", "governance",
-    "permissions"};
+static const char *const keys[BC_DDS_SEC_DOCUMENTS] = {"identity_ca", "identity_certificate",
+                                                       "private_key", "permissions_ca",
+                                                       "governance",  "permissions"};
 static const char *const bundle_names[BC_DDS_SEC_DOCUMENTS] = {
-    "identity_ca.pem", "cert.pem", "key.pem", "permissions_ca.pem", "governance.p7s",
-    "permissions.p7s"};
+    "identity_ca.pem",    "cert.pem",       "key.pem",
+    "permissions_ca.pem", "governance.p7s", "permissions.p7s"};
 /* The Cyclone DDS property of each document (DDS Security 1.1, 9.3.1 and
  * 9.4.1, as Cyclone's plugins name them). */
 static const char *const props[BC_DDS_SEC_DOCUMENTS] = {
-    "dds.sec.auth.identity_ca",    "dds.sec.auth.identity_certificate",
-    "dds.sec.auth.private_key",    "dds.sec.access.permissions_ca",
-    "dds.sec.access.governance",   "dds.sec.access.permissions"};
+    "dds.sec.auth.identity_ca",  "dds.sec.auth.identity_certificate",
+    "dds.sec.auth.private_key",  "dds.sec.access.permissions_ca",
+    "dds.sec.access.governance", "dds.sec.access.permissions"};
 
 /* The three builtin plugins: property prefix, library, entry points. */
 typedef struct plugin {
@@ -126,16 +126,14 @@ static const char *kind_problem(bc_dds_sec_document d, const char *text)
     }
 }
 
-static int check_document(const bc_dds_security *s, bc_dds_sec_document d, char *err,
-                          size_t errlen)
+static int check_document(const bc_dds_security *s, bc_dds_sec_document d, char *err, size_t errlen)
 {
     const char *path = s->path[d];
     if (path[0] == '\0')
         return fail(err, errlen, -EINVAL, "dds.security.%s: no file given", keys[d]);
     struct stat st;
     if (stat(path, &st) < 0)
-        return fail(err, errlen, -errno, "dds.security.%s: %s: %s", keys[d], path,
-                    strerror(errno));
+        return fail(err, errlen, -errno, "dds.security.%s: %s: %s", keys[d], path, strerror(errno));
     if (S_ISDIR(st.st_mode))
         return fail(err, errlen, -EISDIR, "dds.security.%s: %s: is a folder, expected a file",
                     keys[d], path);
@@ -145,8 +143,7 @@ static int check_document(const bc_dds_security *s, bc_dds_sec_document d, char 
                     (long long)st.st_size);
     FILE *f = fopen(path, "rb");
     if (!f)
-        return fail(err, errlen, -errno, "dds.security.%s: %s: %s", keys[d], path,
-                    strerror(errno));
+        return fail(err, errlen, -errno, "dds.security.%s: %s: %s", keys[d], path, strerror(errno));
     char *text = malloc((size_t)st.st_size + 1);
     size_t n = text ? fread(text, 1, (size_t)st.st_size, f) : 0;
     bool read_error = ferror(f) != 0;

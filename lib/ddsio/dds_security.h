@@ -23,12 +23,12 @@
 #define BC_DDS_SECURITY_PATH_MAX 1024
 
 typedef enum {
-    BC_DDS_SEC_IDENTITY_CA = 0,   /* identity CA certificate (PEM) */
-    BC_DDS_SEC_IDENTITY_CERT,     /* this participant's certificate (PEM) */
-    BC_DDS_SEC_PRIVATE_KEY,       /* its private key (PEM, unencrypted) */
-    BC_DDS_SEC_PERMISSIONS_CA,    /* permissions CA certificate (PEM) */
-    BC_DDS_SEC_GOVERNANCE,        /* governance document signed by the permissions CA (S/MIME) */
-    BC_DDS_SEC_PERMISSIONS,       /* this participant's permissions, signed likewise */
+    BC_DDS_SEC_IDENTITY_CA = 0, /* identity CA certificate (PEM) */
+    BC_DDS_SEC_IDENTITY_CERT,   /* this participant's certificate (PEM) */
+    BC_DDS_SEC_PRIVATE_KEY,     /* its private key (PEM, unencrypted) */
+    BC_DDS_SEC_PERMISSIONS_CA,  /* permissions CA certificate (PEM) */
+    BC_DDS_SEC_GOVERNANCE,      /* governance document signed by the permissions CA (S/MIME) */
+    BC_DDS_SEC_PERMISSIONS,     /* this participant's permissions, signed likewise */
     BC_DDS_SEC_DOCUMENTS
 } bc_dds_sec_document;
 

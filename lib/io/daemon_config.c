@@ -16,11 +16,11 @@ static const char *const input_keys[] = {"max_age_ms", "can", "dds"};
 static const char *const can_keys[] = {"port", "interface", "log", "dbc"};
 static const char *const dds_keys[] = {"enabled", "domain", "security"};
 /* dds.security: a bundle folder and/or the six documents, then the plugins */
-static const char *const sec_keys[] = {"identity_ca", "identity_certificate", "private_key",
-                                       "permissions_ca", "governance", "permissions",
-                                       "dir", "plugin_dir"};
+static const char *const sec_keys[] = {
+    "identity_ca", "identity_certificate", "private_key", "permissions_ca",
+    "governance",  "permissions",          "dir",         "plugin_dir"};
 /* the documents' names in a bundle folder (scripts/make-test-pki) */
-static const char *const sec_files[] = {"identity_ca.pem", "cert.pem", "key.pem",
+static const char *const sec_files[] = {"identity_ca.pem",    "cert.pem",       "key.pem",
                                         "permissions_ca.pem", "governance.p7s", "permissions.p7s"};
 static const char *const rt_keys[] = {"mlock", "priority"};
 static const char *const port_names[] = {"none", "socketcan", "candump"};

@@ -33,9 +33,8 @@ static void check(const bc_daemon_config *c)
     if (c->can_port == BC_CAN_CANDUMP && c->can_log_path[0] == '\0')
         abort();
     const bc_daemon_dds_security *s = &c->dds_security;
-    if (s->enabled &&
-        (!s->identity_ca[0] || !s->identity_certificate[0] || !s->private_key[0] ||
-         !s->permissions_ca[0] || !s->governance[0] || !s->permissions[0]))
+    if (s->enabled && (!s->identity_ca[0] || !s->identity_certificate[0] || !s->private_key[0] ||
+                       !s->permissions_ca[0] || !s->governance[0] || !s->permissions[0]))
         abort();
 }
 

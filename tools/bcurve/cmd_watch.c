@@ -54,8 +54,8 @@ typedef struct watch_args {
     const char *train_id;
     int domain;
     bool json;
-    long count;       /* 0: unlimited */
-    double timeout_s; /* 0: none */
+    long count;           /* 0: unlimited */
+    double timeout_s;     /* 0: none */
     const char *security; /* identity bundle, NULL: none */
 } watch_args;
 
