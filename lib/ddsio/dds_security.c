@@ -1,6 +1,6 @@
 /* DDS Security documents and plugin properties (docs/security.md). */
-#include "dds_security.h"
-#include "dds.h"
+#include "ddsio/dds_security.h"
+#include "ddsio/dds.h"
 
 #include <errno.h>
 #include <stdarg.h>

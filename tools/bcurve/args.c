@@ -1,7 +1,7 @@
 #include "args.h"
 
-#include "dds.h"
-#include "dds_security.h"
+#include "ddsio/dds.h"
+#include "ddsio/dds_security.h"
 #include "physics/pipe.h"
 
 #include <errno.h>
