@@ -29,3 +29,22 @@ finish() {
 dds_loopback() {
   export CYCLONEDDS_URI='<CycloneDDS><Domain><General><Interfaces><NetworkInterface name="lo"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><Tag>'"$1-$$"'</Tag><Peers><Peer address="127.0.0.1"/></Peers><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>20</MaxAutoParticipantIndex></Discovery></Domain></CycloneDDS>'
 }
+
+# scratch_dir: TMP a new scratch folder, and an array pids whose processes
+# are killed at exit, when TMP is removed (for scripts that run daemons
+# and feeds in the background). Call before anything else uses TMP.
+scratch_dir() {
+  TMP="$(mktemp -d)"
+  pids=()
+  trap 'for p in "${pids[@]}"; do kill "$p" 2> /dev/null; done; rm -rf "$TMP"' EXIT
+}
+
+# demo_dds_conf SOURCE_DIR DOMAIN OUT: the bundled demo's daemon
+# configuration with DDS inputs instead of its CAN log, on DOMAIN, its
+# paths made absolute.
+demo_dds_conf() {
+  sed -e "s|\"demo-scenario.json\"|\"$1/sim-feeds/demo/demo-scenario.json\"|" \
+      -e "s|\"../trains/|\"$1/sim-feeds/trains/|" \
+      -e 's|"can": {[^}]*}|"dds": true|' \
+      -e "s|\"domain\": 0|\"domain\": $2|" "$1/sim-feeds/demo/demo.conf" > "$3"
+}

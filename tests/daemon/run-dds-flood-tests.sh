@@ -22,23 +22,13 @@ if [ "${6:-}" = sanitized ]; then
   echo "SKIP: resident memory is not the program's in a sanitizer build (ASan quarantine)"
   exit 77
 fi
-DEMO="$SRC/sim-feeds/demo"
-TMP="$(mktemp -d)"
-pids=()
-cleanup() {
-  for p in "${pids[@]}"; do kill "$p" 2> /dev/null; done
-  rm -rf "$TMP"
-}
-trap cleanup EXIT
 . "$SRC/tests/cli/lib.sh"
+scratch_dir
 dds_loopback bc-daemon-dds-flood
 
 N_TD=300000
 N_SP=100000
-sed -e "s|\"demo-scenario.json\"|\"$DEMO/demo-scenario.json\"|" \
-    -e "s|\"../trains/|\"$SRC/sim-feeds/trains/|" \
-    -e 's|"can": {[^}]*}|"dds": true|' \
-    -e "s|\"domain\": 0|\"domain\": $DOMAIN|" "$DEMO/demo.conf" > "$TMP/dds.conf"
+demo_dds_conf "$SRC" "$DOMAIN" "$TMP/dds.conf"
 "$BC" stop --train "$SRC/sim-feeds/trains/korail-7600-20flat.json" --v0-kmh 30 --brake emergency \
   --trace "$TMP/k30.csv" > /dev/null
 

@@ -22,15 +22,8 @@ SRC="$3"
 DOMAIN="$4"
 PUB="$5"
 PUBL="$6"
-DEMO="$SRC/sim-feeds/demo"
-TMP="$(mktemp -d)"
-pids=()
-cleanup() {
-  for p in "${pids[@]}"; do kill "$p" 2> /dev/null; done
-  rm -rf "$TMP"
-}
-trap cleanup EXIT
 . "$SRC/tests/cli/lib.sh"
+scratch_dir
 dds_loopback bc-daemon-dds-security
 
 PKI="$TMP/pki"
@@ -65,11 +58,8 @@ cp "$PKI/gateway/identity_ca.pem" "$PKI/gateway/cert.pem" "$PKI/gateway/key.pem"
 [ -s "$F/permissions.p7s" ] && ok "forged grant signed by a rogue CA" || bad "could not forge the grant"
 
 # the demo's configuration with DDS inputs, secured with the daemon's identity
-sed -e "s|\"demo-scenario.json\"|\"$DEMO/demo-scenario.json\"|" \
-    -e "s|\"../trains/|\"$SRC/sim-feeds/trains/|" \
-    -e 's|"can": {[^}]*}|"dds": true|' \
-    -e "s|\"domain\": 0}|\"domain\": $DOMAIN, \"security\": {\"dir\": \"$PKI/daemon\"}}|" \
-    "$DEMO/demo.conf" > "$TMP/sec.conf"
+demo_dds_conf "$SRC" "$DOMAIN" "$TMP/dds.conf"
+sed -e "s|\"domain\": $DOMAIN}|\"domain\": $DOMAIN, \"security\": {\"dir\": \"$PKI/daemon\"}}|" "$TMP/dds.conf" > "$TMP/sec.conf"
 grep -q '"security"' "$TMP/sec.conf" && ok "configuration with dds.security" || bad "no dds.security in $(cat "$TMP/sec.conf")"
 "$BC" stop --train "$SRC/sim-feeds/trains/korail-7600-20flat.json" --v0-kmh 30 --brake emergency \
   --trace "$TMP/k30.csv" > /dev/null
