@@ -200,7 +200,9 @@ int bc_dds_write_health(bc_dds *dds, const brakecurve_Health *s);
 typedef struct bc_dds_sample_info {
     int64_t source_time_ns; /* the writer's DDS source timestamp [ns since the UNIX epoch] */
     uint32_t superseded;    /* older samples of this train taken and dropped by the call */
-    uint32_t other_trains;  /* samples of other trains taken and dropped by the call */
+    uint32_t other_trains;  /* samples of other trains taken and dropped by the call: a
+                               second line behind the train-id filter, which drops them
+                               on arrival (bc_dds_foreign_dropped), so 0 in practice */
     uint32_t invalid;       /* instance-state notifications (no data) taken by the call */
     bool instance_alive;    /* the train's instance still has a live writer */
 } bc_dds_sample_info;

@@ -208,4 +208,11 @@ refuse governance-by-rogue-ca "s|$sec|&, \"governance\": \"$F/governance.p7s\"|"
 sed -e 's|brakecurve daemon|brakecurve demon|' "$PKI/daemon/permissions.p7s" > "$TMP/tampered.p7s"
 refuse tampered-permissions "s|$sec|&, \"permissions\": \"$TMP/tampered.p7s\"|" "DDS Security: Cyclone DDS refused"
 refuse other-identity-permissions "s|$sec|&, \"permissions\": \"$PKI/trackside/permissions.p7s\"|" "DDS Security: Cyclone DDS refused"
+# the tools: a bundle folder without the documents is a clear error (exit 1)
+expect_exit 1 "bcurve watch --security without documents" "$BC" watch --domain "$DOMAIN" --security "$TMP/nothing" --count 1
+grep -q "^bcurve watch: --security $TMP/nothing: dds.security.identity_ca: $TMP/nothing/identity_ca.pem: No such file" "$TMP/err" \
+  && ok "watch names the missing document" || bad "watch: $(cat "$TMP/err")"
+expect_exit 1 "bcurve feed --dds --security without documents" "$BC" feed "$TMP/k30.csv" --dds --domain "$DOMAIN" --security "$TMP/badbundle"
+grep -q "dds.security.identity_ca: $TMP/badbundle/identity_ca.pem: No such file" "$TMP/err" \
+  && ok "feed names the missing document" || bad "feed: $(cat "$TMP/err")"
 finish
