@@ -73,9 +73,11 @@ add_library(bc_io STATIC
   io/json_util.c
   io/slurp.c
   io/train_file.c
+  io/train_file_write.c
   io/scenario.c
   io/daemon_config.c
   io/measured_csv.c
+  io/measured_csv_write.c
   io/summary_csv.c
   io/candump.c
   io/dbc.c

@@ -235,6 +235,112 @@ static void bcurve_stop_trace_parses(void **state)
     bc_measured_run_free(&run);
 }
 
+/* The text a writer put into a memory stream (caller frees). */
+static char *written(int (*write)(FILE *, void *), void *arg, int *ret_rc)
+{
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    assert_non_null(f);
+    *ret_rc = write(f, arg);
+    assert_int_equal(fclose(f), 0);
+    return buf;
+}
+
+static int write_run(FILE *f, void *run)
+{
+    return bc_measured_run_write(f, run, "vehicle=ade19 braking=emergency");
+}
+
+/* bc_measured_run_write gives what the reader reads back: the metadata,
+ * the columns present (in the format's order), empty cells for NaN. The
+ * values have at most 6 significant digits, so %.6g keeps them exactly
+ * (tolerance 0). */
+static void a_written_run_reads_back_with_its_columns_and_empty_cells(void **state)
+{
+    (void)state;
+    bc_measured_run run, back;
+    parse_ok("# measured run v1\n"
+             "p_bc_bar,t_s,v_mps,extra\n"
+             "0,0,22.5,7\n"
+             ",0.25,22.375,7\n"
+             "3.8,1.5,-0.125,7\n",
+             &run);
+    int rc;
+    char *text = written(write_run, &run, &rc);
+    assert_int_equal(rc, 0);
+    assert_string_equal(text, "# measured run v1\n"
+                              "# vehicle=ade19 braking=emergency\n"
+                              "t_s,v_mps,p_bc_bar\n"
+                              "0,22.5,0\n"
+                              "0.25,22.375,\n"
+                              "1.5,-0.125,3.8\n");
+    parse_ok(text, &back);
+    free(text);
+    assert_int_equal(back.present, run.present);
+    assert_int_equal(back.n_rows, 3);
+    assert_string_equal(bc_measured_meta_get(&back, "braking"), "emergency");
+    for (size_t i = 0; i < 3; i++) {
+        assert_near(back.rows[i].t_s, run.rows[i].t_s, 0.0);
+        assert_near(back.rows[i].v_mps, run.rows[i].v_mps, 0.0);
+    }
+    assert_true(isnan(back.rows[1].p_bc_bar));
+    assert_near(back.rows[2].p_bc_bar, 3.8, 0.0);
+    assert_true(isnan(back.rows[0].s_m)); /* not a column */
+    bc_measured_run_free(&run);
+    bc_measured_run_free(&back);
+}
+
+static int write_trace(FILE *f, void *samples)
+{
+    const bc_trace_sample *s = samples;
+    int rc = bc_measured_trace_begin(f, "source=test brake=emergency");
+    for (int i = 0; rc == 0 && i < 2; i++)
+        rc = bc_measured_trace_row(f, &s[i]);
+    return rc;
+}
+
+/* The trace of a simulated stop (bcurve stop --trace) is a measured run:
+ * the eight format columns read back (t_s to the microsecond, speeds to 9
+ * significant digits: tolerances from the row format), the two extra ones
+ * are listed as unknown. */
+static void a_stop_trace_reads_back_as_a_measured_run(void **state)
+{
+    (void)state;
+    const bc_trace_sample s[2] = {
+        {.t_s = 0.0, .v_mps = 22.2222222, .p_bp_bar = 5.0, .demand = 1.0, .emergency = 1},
+        {.t_s = 0.0100004,
+         .v_mps = 22.1234567891,
+         .s_m = 0.222,
+         .a_mps2 = -0.998590607,
+         .p_bc_bar = 0.35,
+         .p_bc_tail_bar = 0.1,
+         .p_bp_bar = 4.90099,
+         .brake_force_n = 594041.58,
+         .demand = 1.0,
+         .emergency = 1},
+    };
+    int rc;
+    char *text = written(write_trace, (void *)s, &rc);
+    assert_int_equal(rc, 0);
+    bc_measured_run run;
+    parse_ok(text, &run);
+    free(text);
+    assert_string_equal(bc_measured_meta_get(&run, "source"), "test");
+    assert_int_equal(run.n_unknown, 2);
+    assert_string_equal(run.unknown[0], "p_bc_tail_bar");
+    assert_string_equal(run.unknown[1], "brake_force_n");
+    assert_int_equal(run.n_rows, 2);
+    assert_near(run.rows[1].t_s, 0.010000, 1e-12);        /* %.6f */
+    assert_near(run.rows[1].v_mps, 22.1234568, 1e-12);    /* %.9g */
+    assert_near(run.rows[1].a_mps2, -0.998590607, 1e-15); /* %.9g, exact */
+    assert_near(run.rows[1].p_bp_bar, 4.90099, 1e-15);    /* %.6g, exact */
+    assert_near(run.rows[1].p_bc_bar, 0.35, 1e-15);
+    assert_near(run.rows[0].emergency, 1.0, 0.0);
+    assert_near(run.rows[1].brake_demand, 1.0, 0.0);
+    bc_measured_run_free(&run);
+}
+
 static void reading_a_file_and_a_missing_file(void **state)
 {
     (void)state;
@@ -364,6 +470,8 @@ int main(void)
         cmocka_unit_test(bom_crlf_blank_lines_and_no_final_newline_are_accepted),
         cmocka_unit_test(a_long_run_keeps_every_row),
         cmocka_unit_test(bcurve_stop_trace_parses),
+        cmocka_unit_test(a_written_run_reads_back_with_its_columns_and_empty_cells),
+        cmocka_unit_test(a_stop_trace_reads_back_as_a_measured_run),
         cmocka_unit_test(reading_a_file_and_a_missing_file),
         cmocka_unit_test(a_missing_or_wrong_version_line_is_rejected),
         cmocka_unit_test(a_non_numeric_cell_is_rejected_with_its_line),

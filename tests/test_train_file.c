@@ -359,6 +359,93 @@ static void file_is_read_from_disk(void **state)
     free(t);
 }
 
+/* ADE19 into a temporary file (path is the mkstemp template). */
+static void write_ade19(char *path)
+{
+    int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    FILE *f = fdopen(fd, "w");
+    assert_non_null(f);
+    for (const char *s = ADE19; *s; s++)
+        fputc(*s == '\'' ? '"' : *s, f);
+    assert_int_equal(fclose(f), 0);
+}
+
+/* bc_train_file_write_scaled (the diagnosed train of bcurve diagnose) gives
+ * a valid train file: masses x1.5 with the rotating masses unchanged, Davis
+ * x2, the effects and their source; everything else as read. Tolerances:
+ * 10 significant digits written (relative 1e-9). */
+static void a_scaled_train_file_reads_back_with_masses_davis_and_effects(void **state)
+{
+    (void)state;
+    char in[] = "/tmp/test_train_file_in_XXXXXX", out[] = "/tmp/test_train_file_out_XXXXXX";
+    char err[256] = "";
+    write_ade19(in);
+    int fd = mkstemp(out);
+    assert_true(fd >= 0);
+    close(fd);
+    bc_effects fx;
+    memset(&fx, 0, sizeof fx);
+    fx.fade_loss = 0.1;
+    fx.grad_permille = -5.0;
+    json_t *doc = NULL;
+    int rc = bc_train_file_write_scaled(in, 1.5, 2.0, &fx, "test", out, &doc, err, sizeof err);
+    if (rc != 0)
+        print_error("%s\n", err);
+    assert_int_equal(rc, 0);
+    assert_non_null(doc);
+    assert_string_equal(
+        json_string_value(json_object_get(json_object_get(doc, "effects"), "source")), "test");
+    json_decref(doc);
+    bc_train *a = calloc(1, sizeof *a), *b = calloc(1, sizeof *b);
+    assert_non_null(a);
+    assert_non_null(b);
+    assert_int_equal(bc_train_file_read(in, NULL, 0, a, err, sizeof err), 0);
+    rc = bc_train_file_read(out, NULL, 0, b, err, sizeof err);
+    if (rc != 0)
+        print_error("%s\n", err);
+    assert_int_equal(rc, 0);
+    unlink(in);
+    unlink(out);
+    assert_near(b->vehicles[0].mass_kg, 1.5 * a->vehicles[0].mass_kg,
+                1e-9 * b->vehicles[0].mass_kg);
+    assert_near(b->equivalent_mass_kg - b->mass_kg, a->equivalent_mass_kg - a->mass_kg,
+                1e-9 * a->equivalent_mass_kg); /* the rotating masses stay */
+    assert_near(b->vehicles[0].davis.a_n, 2.0 * a->vehicles[0].davis.a_n, 1e-9 * 2190);
+    assert_near(b->vehicles[0].davis.c_n_per_mps2, 2.0 * a->vehicles[0].davis.c_n_per_mps2,
+                1e-9 * 4.88);
+    assert_near(b->effects.fade_loss, 0.1, 1e-12);
+    assert_near(b->effects.grad_permille, -5.0, 1e-12);
+    assert_near(b->effects.delay_extra_s, 0.0, 0.0);
+    free(a);
+    free(b);
+}
+
+/* Not JSON: -EINVAL naming the file; an unwritable output: -EIO naming it. */
+static void a_scaled_train_file_reports_bad_input_and_output(void **state)
+{
+    (void)state;
+    char in[] = "/tmp/test_train_file_in_XXXXXX";
+    char err[256] = "";
+    bc_effects fx;
+    memset(&fx, 0, sizeof fx);
+    int fd = mkstemp(in);
+    assert_true(fd >= 0);
+    assert_int_equal(write(fd, "{not json", 9), 9);
+    close(fd);
+    assert_int_equal(bc_train_file_write_scaled(in, 1, 1, &fx, NULL, NULL, NULL, err, sizeof err),
+                     -EINVAL);
+    assert_non_null(strstr(err, in));
+    unlink(in);
+    char ok[] = "/tmp/test_train_file_in_XXXXXX";
+    write_ade19(ok);
+    const char *bad = "/nonexistent-dir/model.json";
+    assert_int_equal(bc_train_file_write_scaled(ok, 1, 1, &fx, NULL, bad, NULL, err, sizeof err),
+                     -EIO);
+    assert_non_null(strstr(err, bad));
+    unlink(ok);
+}
+
 static void missing_file_is_enoent_with_path_and_reason(void **state)
 {
     (void)state;
@@ -708,6 +795,8 @@ int main(void)
         cmocka_unit_test(count_fills_exactly_256_vehicles),
         cmocka_unit_test(long_expanded_name_keeps_its_suffix),
         cmocka_unit_test(file_is_read_from_disk),
+        cmocka_unit_test(a_scaled_train_file_reads_back_with_masses_davis_and_effects),
+        cmocka_unit_test(a_scaled_train_file_reports_bad_input_and_output),
         cmocka_unit_test(missing_file_is_enoent_with_path_and_reason),
         cmocka_unit_test(failed_read_leaves_the_train_untouched),
         cmocka_unit_test(json_syntax_error_reports_line_and_column),

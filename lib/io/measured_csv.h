@@ -38,6 +38,9 @@
 #define BC_IO_MEASURED_CSV_H
 
 #include <stddef.h>
+#include <stdio.h>
+
+#include "physics/integrate.h"
 
 #define BC_MEASURED_MAX_META 32                      /* metadata pairs kept */
 #define BC_MEASURED_KEY_MAX 64                       /* metadata key, with the NUL */
@@ -117,5 +120,26 @@ double bc_measured_get(const bc_measured_row *r, bc_measured_col c);
 
 /* Value of the last metadata pair with this key, or NULL. */
 const char *bc_measured_meta_get(const bc_measured_run *run, const char *key);
+
+/* ------------------------------------------------------------------ write */
+
+/* Write run as a measured-run CSV v1: the version line, one metadata
+ * comment line "# meta" (meta may be NULL), the header of the columns the
+ * run has (bc_measured_has, in the format's order), one line per row with
+ * %.6g numbers and empty cells for NaN. What bc_measured_run_parse reads
+ * back (to 6 significant digits). Returns 0 or -EIO (the stream's error
+ * flag is set). */
+int bc_measured_run_write(FILE *out, const bc_measured_run *run, const char *meta);
+
+/* The measured run of a simulated stop (`bcurve stop --trace`): the
+ * version line, "# meta" (may be NULL), the header t_s, v_mps, s_m, a_mps2,
+ * p_bc_bar, p_bp_bar, brake_demand, emergency and two columns the format
+ * does not define (readers ignore them): p_bc_tail_bar (the last braked
+ * vehicle's cylinder) and brake_force_n. Returns 0 or -EIO. */
+int bc_measured_trace_begin(FILE *out, const char *meta);
+
+/* One row of the trace (t_s with microseconds, speeds and distances to 9,
+ * pressures and the demand to 6 significant digits). Returns 0 or -EIO. */
+int bc_measured_trace_row(FILE *out, const bc_trace_sample *s);
 
 #endif

@@ -143,6 +143,26 @@ static const effect_field effect_fields[] = {
     {"running_resistance", "head_wind_mps", offsetof(bc_effects, head_wind_mps), -40, 40},
 };
 
+json_t *bc_train_file_effects_json(const bc_effects *fx)
+{
+    json_t *o = json_object();
+    json_t *e = NULL;
+    for (size_t i = 0; o && i < N(effect_fields); i++) {
+        const effect_field *f = &effect_fields[i];
+        if (i == 0 || strcmp(f->effect, effect_fields[i - 1].effect) != 0)
+            e = NULL; /* a new effect: its object once a term is set */
+        double v = *(const double *)(const void *)((const char *)fx + f->offset);
+        if (v == 0.0)
+            continue;
+        if (!e) {
+            e = json_object();
+            json_object_set_new(o, f->effect, e);
+        }
+        json_object_set_new(e, f->key, json_real(v));
+    }
+    return o;
+}
+
 static int read_effect(parser *p, json_t *o, const char *effect)
 {
     const char *keys[4];

@@ -7,6 +7,9 @@
 
 #include <stddef.h>
 
+#include <jansson.h>
+
+#include "physics/effects.h"
 #include "physics/train.h"
 
 /* Read a train file. `sets` are n_sets overrides "KEY=VALUE" applied to the
@@ -24,5 +27,27 @@ int bc_train_file_read(const char *path, const char *const *sets, size_t n_sets,
 /* Same from a string in memory; `name` stands for the file in messages. */
 int bc_train_file_parse(const char *text, size_t len, const char *name, const char *const *sets,
                         size_t n_sets, bc_train *ret, char *err, size_t errlen);
+
+/* ------------------------------------------------------------------ write */
+
+/* The "effects" object of a train file (docs/train-file.md, "Effects") for
+ * the terms set in fx: {"friction_fade": {"loss": 0.1}, ...}, in the
+ * document's order, effects without a non-zero term left out. The caller
+ * decrefs; NULL when out of memory. */
+json_t *bc_train_file_effects_json(const bc_effects *fx);
+
+/* The train file at in_path with every vehicle mass scaled by mass_factor
+ * (a rotating-mass factor divided by it: the rotating masses do not change
+ * with the load), every Davis coefficient (train and vehicles) by
+ * davis_factor, and "effects" set to fx with "source" (NULL: none): what
+ * `bcurve diagnose` writes as the diagnosed train. Written to out_path
+ * (NULL: not written; 2-space indent, 10 significant digits). ret_doc, if
+ * not NULL, receives the document (the caller decrefs). Returns 0, -EINVAL
+ * (in_path is not JSON: "path: reason" in err), -ENOMEM or -EIO ("path:
+ * cannot write the train file"). The document is not validated: in_path is
+ * a train file the caller has read. */
+int bc_train_file_write_scaled(const char *in_path, double mass_factor, double davis_factor,
+                               const bc_effects *fx, const char *source, const char *out_path,
+                               json_t **ret_doc, char *err, size_t errlen);
 
 #endif

@@ -274,9 +274,10 @@ int bc_cmd_diagnose(int argc, char **argv)
     char source[256];
     snprintf(source, sizeof source, "bcurve diagnose on %d run(s): verdict %s", n_runs,
              bc_dg_verdict_name(res->verdict));
-    void *doc = NULL;
-    if (bc__dg_write_train(a.train_path, res->final.mass_factor, res->final.davis_factor,
-                           &res->final.effects, source, model_path, &doc, err, sizeof err) < 0) {
+    json_t *doc = NULL;
+    if (bc_train_file_write_scaled(a.train_path, res->final.mass_factor, res->final.davis_factor,
+                                   &res->final.effects, source, model_path, &doc, err,
+                                   sizeof err) < 0) {
         bc_args_error(CMD, "%s", err);
         goto done;
     }

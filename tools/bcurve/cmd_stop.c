@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "args.h"
+#include "io/measured_csv.h"
 #include "io/train_file.h"
 #include "physics/integrate.h"
 #include "physics/units.h"
@@ -186,17 +187,9 @@ static int parse_args(int argc, char **argv, stop_args *a)
     return 0;
 }
 
-typedef struct trace_out {
-    FILE *f;
-} trace_out;
-
 static int write_sample(void *user, const bc_trace_sample *s)
 {
-    trace_out *o = user;
-    int n = fprintf(o->f, "%.6f,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%d,%.6g,%.9g\n", s->t_s, s->v_mps,
-                    s->s_m, s->a_mps2, s->p_bc_bar, s->p_bp_bar, s->demand, s->emergency,
-                    s->p_bc_tail_bar, s->brake_force_n);
-    return n < 0 ? -EIO : 0;
+    return bc_measured_trace_row(user, s);
 }
 
 /* Name the first vehicle whose friction law cannot give the requested bound. */
@@ -316,24 +309,21 @@ int bc_cmd_stop(int argc, char **argv)
         exit_code = BC_EXIT_USAGE;
         goto out;
     }
-    trace_out to = {NULL};
     if (a.trace_path) {
         trace = fopen(a.trace_path, "w");
         if (!trace) {
             bc_args_error(CMD, "--trace: cannot write '%s': %s", a.trace_path, strerror(errno));
             goto out;
         }
-        fprintf(trace,
-                "# measured run v1\n"
-                "# source=bcurve-stop train=%s brake=%s v0_kmh=%g dt_s=%g friction=%s\n"
-                "t_s,v_mps,s_m,a_mps2,p_bc_bar,p_bp_bar,brake_demand,emergency,p_bc_tail_bar,"
-                "brake_force_n\n",
-                t->name, bc_brake_mode_name(cfg.mode), a.v0_kmh, cfg.dt_s,
-                bc_friction_bound_name(cfg.friction));
-        to.f = trace;
+        char meta[BC_NAME_MAX + 160];
+        snprintf(meta, sizeof meta,
+                 "source=bcurve-stop train=%s brake=%s v0_kmh=%g dt_s=%g friction=%s", t->name,
+                 bc_brake_mode_name(cfg.mode), a.v0_kmh, cfg.dt_s,
+                 bc_friction_bound_name(cfg.friction));
+        bc_measured_trace_begin(trace, meta);
     }
     bc_stop_result r;
-    rc = bc_stop_simulate(t, &cfg, v0_mps, trace ? write_sample : NULL, &to, &r);
+    rc = bc_stop_simulate(t, &cfg, v0_mps, trace ? write_sample : NULL, trace, &r);
     if (rc == -ETIME) {
         bc_args_error(CMD,
                       "the train did not stop within %g s (brake force below the "

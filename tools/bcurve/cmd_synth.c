@@ -12,6 +12,7 @@
 #include "dg_files.h"
 #include "diagnose/dgrun.h"
 #include "diagnose/synth.h"
+#include "io/measured_csv.h"
 #include "io/train_file.h"
 
 #include <jansson.h>
@@ -189,7 +190,7 @@ static int write_truth(const synth_args *a, const char *path)
     json_t *o = json_object();
     json_object_set_new(o, "format", json_string("brakecurve-synth-truth/1"));
     json_object_set_new(o, "train", json_string(a->train_path));
-    json_object_set_new(o, "effects", bc__dg_effects_json(&a->fx));
+    json_object_set_new(o, "effects", bc_train_file_effects_json(&a->fx));
     json_object_set_new(o, "mass_factor", json_real(a->mass_factor));
     json_object_set_new(o, "davis_factor", json_real(a->davis_factor));
     json_t *noise = json_object();
@@ -249,7 +250,7 @@ int bc_cmd_synth(int argc, char **argv)
         snprintf(meta, sizeof meta, "source=bcurve-synth braking=%s v0_kmh=%g seed=%llu",
                  bc_brake_mode_name(p.mode), a.runs[k].v0_kmh, (unsigned long long)p.seed);
         FILE *f = fopen(path, "w");
-        rc = f ? bc__dg_write_run(f, &run, meta) : -errno;
+        rc = f ? bc_measured_run_write(f, &run, meta) : -errno;
         if (f && fclose(f) != 0)
             rc = -EIO;
         bc_measured_run_free(&run);
