@@ -79,6 +79,7 @@ add_library(bc_io STATIC
   io/measured_csv.c
   io/measured_csv_write.c
   io/summary_csv.c
+  io/timeline.c
   io/candump.c
   io/dbc.c
   io/dbc_codec.c

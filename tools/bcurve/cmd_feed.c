@@ -6,13 +6,10 @@
  * real time as the daemon's DDS input topics (SpeedPosition, BrakePipe;
  * lib/ddsio/dds.h).
  *
- * The time line (the help text is the user's documentation of it): frame k
- * is at tau_k = k * period after --start-epoch-s; run time t is
- * t0 - cruise_s + tau (t0 the run's first row). Before t0 the train cruises
- * at v0 from start_m; from t0 to the last row the values are interpolated;
- * then the last state is held for HOLD_S. Everything is computed from
- * integer microseconds so that the log does not depend on accumulated
- * rounding. */
+ * The time line is lib/io/timeline.h (the help text is the user's
+ * documentation of it): frame k is at tau_k = k * period after
+ * --start-epoch-s. Everything is computed from integer microseconds so that
+ * the log does not depend on accumulated rounding. */
 #include <errno.h>
 #include <jansson.h>
 #include <math.h>
@@ -29,13 +26,9 @@
 #include "io/candump.h"
 #include "io/dbc.h"
 #include "io/measured_csv.h"
+#include "io/timeline.h"
 
 #define CMD "feed"
-#define HOLD_S 2.0            /* the last state is repeated this long */
-#define MAX_DURATION_S 1.0e6  /* cruise + run + hold: keeps microseconds in int64 */
-#define RELEASED_BP_KPA 500.0 /* brake pipe without p_bp_bar and while cruising */
-#define CONF_BASE_M 1.0       /* default confidence: 1 m ... */
-#define CONF_PER_M 0.01       /* ... + 1 % of the distance since the first frame */
 #define DIRECTION_FORWARD 1
 
 static const char help[] =
@@ -246,191 +239,6 @@ static int parse_args(int argc, char **argv, feed_args *a)
     return 0;
 }
 
-/* The measured samples of one column, NaN rows left out, with a cursor for
- * queries at increasing times. */
-typedef struct channel {
-    double *t, *x;
-    size_t n, i;
-} channel;
-
-static int channel_build(const bc_measured_run *run, bc_measured_col c, channel *ch)
-{
-    memset(ch, 0, sizeof *ch);
-    if (!bc_measured_has(run, c) || run->n_rows == 0)
-        return 0;
-    ch->t = malloc(run->n_rows * sizeof *ch->t);
-    ch->x = malloc(run->n_rows * sizeof *ch->x);
-    if (!ch->t || !ch->x)
-        return -ENOMEM;
-    for (size_t k = 0; k < run->n_rows; k++) {
-        double x = bc_measured_get(&run->rows[k], c);
-        if (isnan(x))
-            continue;
-        ch->t[ch->n] = run->rows[k].t_s;
-        ch->x[ch->n] = x;
-        ch->n++;
-    }
-    return 0;
-}
-
-static void channel_free(channel *ch)
-{
-    free(ch->t);
-    free(ch->x);
-    memset(ch, 0, sizeof *ch);
-}
-
-/* Move the cursor to the last sample at or before t (0 if none). t must not
- * decrease between calls. */
-static size_t channel_seek(channel *ch, double t)
-{
-    while (ch->i + 1 < ch->n && ch->t[ch->i + 1] <= t)
-        ch->i++;
-    return ch->i;
-}
-
-/* Linear interpolation, held at both ends; n > 0. */
-static double channel_at(channel *ch, double t)
-{
-    size_t i = channel_seek(ch, t);
-    if (t <= ch->t[0] || i + 1 >= ch->n)
-        return t <= ch->t[0] ? ch->x[0] : ch->x[ch->n - 1];
-    double w = (t - ch->t[i]) / (ch->t[i + 1] - ch->t[i]);
-    return ch->x[i] + w * (ch->x[i + 1] - ch->x[i]);
-}
-
-/* The last sample at or before t (the first one before it); n > 0. */
-static double channel_hold(channel *ch, double t)
-{
-    return ch->x[channel_seek(ch, t)];
-}
-
-/* Slope of the interpolation at t: the segment t lies in, the last segment
- * at its end, 0 outside the samples or with fewer than two. */
-static double channel_slope(channel *ch, double t)
-{
-    size_t i = channel_seek(ch, t);
-    if (ch->n < 2 || t < ch->t[0] || t > ch->t[ch->n - 1])
-        return 0.0;
-    if (i + 1 >= ch->n)
-        i = ch->n - 2;
-    return (ch->x[i + 1] - ch->x[i]) / (ch->t[i + 1] - ch->t[i]);
-}
-
-typedef struct feed {
-    channel v, s, a, bp, bc, em;
-    double *v_int;     /* integral of v from its first sample to sample k (no s_m) */
-    double t0, t_last; /* first and last row */
-    double v0, s0;     /* speed and distance at t0 */
-} feed;
-
-/* Distance from the integral of the piecewise linear speed: exact for it,
- * with the end speeds held outside the samples. */
-static double distance_at(feed *f, double t)
-{
-    channel *v = &f->v;
-    size_t i = channel_seek(v, t);
-    if (t <= v->t[0])
-        return v->x[0] * (t - v->t[0]);
-    if (i + 1 >= v->n)
-        return f->v_int[v->n - 1] + v->x[v->n - 1] * (t - v->t[v->n - 1]);
-    double dt = t - v->t[i];
-    double slope = (v->x[i + 1] - v->x[i]) / (v->t[i + 1] - v->t[i]);
-    return f->v_int[i] + v->x[i] * dt + 0.5 * slope * dt * dt;
-}
-
-static int feed_init(feed *f, const bc_measured_run *run)
-{
-    memset(f, 0, sizeof *f);
-    if (channel_build(run, BC_MEASURED_V_MPS, &f->v) < 0 ||
-        channel_build(run, BC_MEASURED_S_M, &f->s) < 0 ||
-        channel_build(run, BC_MEASURED_A_MPS2, &f->a) < 0 ||
-        channel_build(run, BC_MEASURED_P_BP_BAR, &f->bp) < 0 ||
-        channel_build(run, BC_MEASURED_P_BC_BAR, &f->bc) < 0 ||
-        channel_build(run, BC_MEASURED_EMERGENCY, &f->em) < 0)
-        return -ENOMEM;
-    if (f->v.n == 0)
-        return -ENODATA;
-    if (f->s.n == 0) {
-        f->v_int = malloc(f->v.n * sizeof *f->v_int);
-        if (!f->v_int)
-            return -ENOMEM;
-        f->v_int[0] = 0.0;
-        for (size_t k = 1; k < f->v.n; k++)
-            f->v_int[k] =
-                f->v_int[k - 1] + 0.5 * (f->v.x[k - 1] + f->v.x[k]) * (f->v.t[k] - f->v.t[k - 1]);
-    }
-    f->t0 = run->rows[0].t_s;
-    f->t_last = run->rows[run->n_rows - 1].t_s;
-    f->v0 = channel_at(&f->v, f->t0);
-    f->s0 = f->s.n ? channel_at(&f->s, f->t0) : distance_at(f, f->t0);
-    f->v.i = f->s.i = 0; /* rewind: the frames start at t0 or before */
-    return 0;
-}
-
-static void feed_free(feed *f)
-{
-    channel_free(&f->v);
-    channel_free(&f->s);
-    channel_free(&f->a);
-    channel_free(&f->bp);
-    channel_free(&f->bc);
-    channel_free(&f->em);
-    free(f->v_int);
-    memset(f, 0, sizeof *f);
-}
-
-typedef struct sample {
-    double v_mps, a_mps2, front_m, bp_kpa, bc_kpa;
-    double over_m, under_m; /* confidence interval of front_m */
-    uint8_t emergency;
-} sample;
-
-/* Confidence: the option's constant, else the default rule. */
-static double confidence(int have, double value, double travelled_m)
-{
-    return have ? value : CONF_BASE_M + CONF_PER_M * fabs(travelled_m);
-}
-
-static void set_confidence(const feed_args *a, sample *s)
-{
-    double travelled = s->front_m - a->start_m;
-    s->over_m = confidence(a->have_over, a->over_m, travelled);
-    s->under_m = confidence(a->have_under, a->under_m, travelled);
-}
-
-/* The signals tau seconds after the first frame (see the help text). */
-static sample sample_at(feed *f, const feed_args *a, double tau)
-{
-    sample s;
-    double t = f->t0 - a->cruise_s + tau;
-    if (t < f->t0) {
-        s.v_mps = f->v0;
-        s.a_mps2 = 0.0;
-        s.front_m = a->start_m + f->v0 * tau;
-        s.bp_kpa = RELEASED_BP_KPA;
-        s.bc_kpa = 0.0;
-        s.emergency = 0;
-        set_confidence(a, &s);
-        return s;
-    }
-    int holding = t > f->t_last;
-    if (holding)
-        t = f->t_last;
-    s.v_mps = channel_at(&f->v, t);
-    if (holding)
-        s.a_mps2 = 0.0;
-    else
-        s.a_mps2 = f->a.n ? channel_at(&f->a, t) : channel_slope(&f->v, t);
-    double d = f->s.n ? channel_at(&f->s, t) : distance_at(f, t);
-    s.front_m = a->start_m + f->v0 * a->cruise_s + (d - f->s0);
-    s.bp_kpa = f->bp.n ? 100.0 * channel_at(&f->bp, t) : RELEASED_BP_KPA;
-    s.bc_kpa = f->bc.n ? 100.0 * channel_at(&f->bc, t) : 0.0;
-    s.emergency = f->em.n && channel_hold(&f->em, t) == 1.0;
-    set_confidence(a, &s);
-    return s;
-}
-
 typedef struct writer {
     FILE *out;
     const char *iface;
@@ -462,8 +270,8 @@ static int emit(writer *w, bc_can_frame *fr, int rc, int64_t t_us, double tau)
     return 0;
 }
 
-static int write_log(const feed_args *a, const bc_bcframes *bf, feed *f, writer *w,
-                     int64_t first_us, int64_t period_us, uint64_t periods)
+static int write_log(const bc_bcframes *bf, bc_timeline *f, writer *w, int64_t first_us,
+                     int64_t period_us, uint64_t periods)
 {
     bc_can_frame fr;
     memset(&fr, 0, sizeof fr);
@@ -472,7 +280,7 @@ static int write_log(const feed_args *a, const bc_bcframes *bf, feed *f, writer 
         double tau = (double)tau_us * 1e-6;
         int64_t t_us = first_us + tau_us;
         uint8_t counter = (uint8_t)(k % BC_FRAMES_COUNTER_MOD);
-        sample s = sample_at(f, a, tau);
+        bc_timeline_signals s = bc_timeline_at(f, tau);
         bc_odometry_frame odo = {s.v_mps, s.a_mps2, BC_FEED_VALID, DIRECTION_FORWARD, 0, counter};
         bc_position_frame pos = {s.front_m, s.over_m, s.under_m, BC_FEED_VALID, counter};
         bc_brake_frame brk = {s.bp_kpa, s.bc_kpa, s.emergency, BC_FEED_VALID, counter};
@@ -485,12 +293,6 @@ static int write_log(const feed_args *a, const bc_bcframes *bf, feed *f, writer 
             return rc;
     }
     return 0;
-}
-
-/* Back to the start of every channel: sample_at again from tau 0. */
-static void feed_rewind(feed *f)
-{
-    f->v.i = f->s.i = f->a.i = f->bp.i = f->bc.i = f->em.i = 0;
 }
 
 static int64_t clock_ns(clockid_t id)
@@ -509,10 +311,10 @@ static void sleep_until_ns(int64_t t_ns)
 
 #define DDS_MATCH_TIMEOUT_NS INT64_C(30000000000)
 
-/* Publish every period's values (sample_at, as in the log) as SpeedPosition
+/* Publish every period's values (bc_timeline_at, as in the log) as SpeedPosition
  * and BrakePipe samples at tau / speed after a reader has matched. Returns
  * 0 or -1 (error printed). */
-static int publish_dds(const feed_args *a, feed *f, int64_t period_us, uint64_t periods,
+static int publish_dds(const feed_args *a, bc_timeline *f, int64_t period_us, uint64_t periods,
                        uint64_t *ret_samples)
 {
     static bc_dds dds;
@@ -537,13 +339,13 @@ static int publish_dds(const feed_args *a, feed *f, int64_t period_us, uint64_t 
         bc_dds_close(&dds);
         return -1;
     }
-    feed_rewind(f);
+    bc_timeline_rewind(f);
     brakecurve_SpeedPosition sp;
     brakecurve_BrakePipe bp;
     const int64_t start_ns = clock_ns(CLOCK_MONOTONIC);
     for (uint64_t k = 0; k < periods && rc == 0; k++) {
         int64_t tau_us = (int64_t)k * period_us;
-        sample s = sample_at(f, a, (double)tau_us * 1e-6);
+        bc_timeline_signals s = bc_timeline_at(f, (double)tau_us * 1e-6);
         sleep_until_ns(start_ns + llround((double)tau_us * 1e3 / a->speed));
         int64_t now = clock_ns(CLOCK_REALTIME);
         bc_dds_sample_init(&dds, BC_DDS_SPEED_POSITION, &sp);
@@ -622,7 +424,7 @@ static int print_summary(const feed_args *a, const bc_measured_run *run, const w
 
 /* The candump log of --out ('-': standard output). Returns 0 or -1 (error
  * printed, a partial log removed). */
-static int write_candump(const feed_args *a, const bc_bcframes *bf, feed *f, writer *w,
+static int write_candump(const feed_args *a, const bc_bcframes *bf, bc_timeline *f, writer *w,
                          int64_t first_us, int64_t period_us, uint64_t periods)
 {
     int to_stdout = strcmp(a->out_path, "-") == 0;
@@ -632,7 +434,7 @@ static int write_candump(const feed_args *a, const bc_bcframes *bf, feed *f, wri
         return -1;
     }
     w->out = out;
-    int rc = write_log(a, bf, f, w, first_us, period_us, periods);
+    int rc = write_log(bf, f, w, first_us, period_us, periods);
     if (rc == 0 && fflush(out) != 0)
         rc = -EIO;
     if (!to_stdout) {
@@ -673,7 +475,7 @@ int bc_cmd_feed(int argc, char **argv)
     int exit_code = BC_EXIT_FAILURE;
     char err[BC_MEASURED_ERR_MAX];
     bc_measured_run run;
-    feed f;
+    bc_timeline f;
     memset(&run, 0, sizeof run);
     memset(&f, 0, sizeof f);
     int to_stdout = a.out_path && strcmp(a.out_path, "-") == 0;
@@ -703,13 +505,15 @@ int bc_cmd_feed(int argc, char **argv)
                       run.header_line);
         goto out;
     }
-    double duration_s = a.cruise_s + (run.rows[run.n_rows - 1].t_s - run.rows[0].t_s) + HOLD_S;
-    if (!(duration_s <= MAX_DURATION_S)) {
-        bc_args_error(CMD, "%s: the feed would last %g s (cruise + run + 2 s), more than %g s",
-                      a.run_path, duration_s, MAX_DURATION_S);
+    double duration_s = bc_timeline_duration_s(&run, a.cruise_s);
+    if (!(duration_s <= BC_TIMELINE_MAX_DURATION_S)) {
+        bc_args_error(CMD, "%s: the feed would last %g s (cruise + run + %g s), more than %g s",
+                      a.run_path, duration_s, BC_TIMELINE_HOLD_S, BC_TIMELINE_MAX_DURATION_S);
         goto out;
     }
-    rc = feed_init(&f, &run);
+    const bc_timeline_config tc = {a.start_m,    a.cruise_s, a.have_over,
+                                   a.have_under, a.over_m,   a.under_m};
+    rc = bc_timeline_init(&f, &run, &tc);
     if (rc == -ENODATA) {
         bc_args_error(CMD, "%s: no row has a speed (v_mps is empty in all %zu rows)", a.run_path,
                       run.n_rows);
@@ -720,7 +524,7 @@ int bc_cmd_feed(int argc, char **argv)
     }
     int64_t first_us = llround(a.start_epoch_s * 1e6);
     int64_t period_us = llround(a.period_ms * 1e3);
-    uint64_t periods = (uint64_t)(llround(duration_s * 1e6) / period_us) + 1;
+    uint64_t periods = bc_timeline_periods(duration_s, period_us);
     writer w = {NULL, a.iface, 0, 0, 0.0, 0.0};
     if (a.out_path && write_candump(&a, &bf, &f, &w, first_us, period_us, periods) < 0)
         goto out;
@@ -732,7 +536,7 @@ int bc_cmd_feed(int argc, char **argv)
     }
     exit_code = BC_EXIT_OK;
 out:
-    feed_free(&f);
+    bc_timeline_free(&f);
     bc_measured_run_free(&run);
     free(db);
     return exit_code;
