@@ -7,7 +7,7 @@
 #include <string.h>
 
 #include "daemon.h"
-#include "gamma/gamma_physics.h"
+#include "gamma/train_model.h"
 #include "io/scenario.h"
 #include "io/train_file.h"
 #include "platform/notify.h"
@@ -93,48 +93,44 @@ static int parse_args(int argc, char **argv, args *a)
 }
 
 /* The train file's physics-derived gamma model replaces the scenario's
- * braking description (docs/gamma-physics.md), at the configured level or
- * M_NVEBCL. The derivation's seed is fixed: the daemon is deterministic. */
-static int apply_train_file(const bc_daemon_config *cfg, bc_scenario *sc, bc_train_models *m)
+ * braking description (docs/gamma-physics.md, lib/gamma/train_model.h), at
+ * the configured level or M_NVEBCL. The derivation's seed is fixed: the
+ * daemon is deterministic. */
+static int apply_train_file(const char *config_path, const bc_daemon_config *cfg, bc_scenario *sc,
+                            bc_train_models *m)
 {
-    char err[512];
+    char err[512], level_name[BC_DAEMON_PATH_MAX + 64];
     bc_train *t = malloc(sizeof *t);
-    bc_gamma_physics *g = malloc(sizeof *g);
+    bc_gamma_train_model *g = malloc(sizeof *g);
     int rc = -ENOMEM;
-    if (!t || !g)
+    if (!t || !g) {
+        fprintf(stderr, "brakecurved: %s: out of memory\n", cfg->train_file_path);
         goto out;
+    }
     rc = bc_train_file_read(cfg->train_file_path, NULL, 0, t, err, sizeof err);
     if (rc < 0) {
         fprintf(stderr, "brakecurved: %s\n", err);
         goto out;
     }
-    double pct = isnan(cfg->confidence_level_pct) ? sc->nv.m_nvebcl_pct : cfg->confidence_level_pct;
-    int level;
-    rc = bc_gamma_level_index(pct, &level);
+    const bool configured = !isnan(cfg->confidence_level_pct);
+    if (configured)
+        snprintf(level_name, sizeof level_name, "%s: train.confidence_level_pct", config_path);
+    else
+        snprintf(level_name, sizeof level_name, "%s: national_values.M_NVEBCL", cfg->scenario_path);
+    const bc_gamma_train_model_names names = {cfg->train_file_path, cfg->scenario_path, level_name};
+    rc = bc_gamma_train_model_replace(t,
+                                      configured ? cfg->confidence_level_pct : sc->nv.m_nvebcl_pct,
+                                      &names, &sc->train, g, err, sizeof err);
     if (rc < 0) {
-        fprintf(stderr, "brakecurved: %s: confidence level %.10g %% is not one of M_NVEBCL's\n",
-                cfg->train_file_path, pct);
+        fprintf(stderr, "brakecurved: %s\n", err);
         goto out;
     }
-    bc_gamma_physics_params p;
-    bc_gamma_physics_params_default(&p);
-    p.v_max_mps = sc->train.max_speed_mps;
-    p.seed = 1;
-    rc = bc_gamma_physics_derive(t, &p, g);
-    if (rc == 0)
-        rc = bc_gamma_physics_apply(g, level, t->length_m, &sc->train);
-    if (rc == 0) {
-        /* the consist TrainData must agree with to select this model */
-        const char *base = strrchr(cfg->train_file_path, '/');
-        snprintf(m->file_name, sizeof m->file_name, "%.63s",
-                 base ? base + 1 : cfg->train_file_path);
-        m->file_vehicles = t->n_vehicles;
-        m->file_mass_kg = t->mass_kg;
-        m->file_length_m = t->length_m;
-    }
-    if (rc < 0)
-        fprintf(stderr, "brakecurved: %s: cannot derive a braking model (%s)\n",
-                cfg->train_file_path, strerror(-rc));
+    /* the consist TrainData must agree with to select this model */
+    const char *base = strrchr(cfg->train_file_path, '/');
+    snprintf(m->file_name, sizeof m->file_name, "%.63s", base ? base + 1 : cfg->train_file_path);
+    m->file_vehicles = t->n_vehicles;
+    m->file_mass_kg = t->mass_kg;
+    m->file_length_m = t->length_m;
 out:
     free(t);
     free(g);
@@ -195,7 +191,7 @@ int main(int argc, char **argv)
     }
     static bc_etcs_train scenario_train;
     scenario_train = sc.train;
-    if (d.cfg.train_file_path[0] && apply_train_file(&d.cfg, &sc, &d.models) < 0)
+    if (d.cfg.train_file_path[0] && apply_train_file(a.config, &d.cfg, &sc, &d.models) < 0)
         return 1;
     bc_daemon_models_init(&d, &scenario_train, &sc.train);
     d.confidence_level_pct = d.cfg.train_file_path[0] && !isnan(d.cfg.confidence_level_pct)

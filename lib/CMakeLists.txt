@@ -53,6 +53,7 @@ target_link_libraries(bc_etcs PUBLIC bc_physics m)
 add_library(bc_gamma STATIC
   gamma/gamma_physics.c
   gamma/gamma_draws.c
+  gamma/train_model.c
 )
 target_include_directories(bc_gamma PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bc_gamma PUBLIC bc_etcs bc_physics bc_stats m)

@@ -17,7 +17,7 @@ foreach(t IN ITEMS
     test_pipe test_cylinder test_integrate test_train_file
     test_ref_ade19 test_ref_korail
     test_etcs_model test_conversion test_margins test_scenario test_curve test_limits
-    test_targets test_onboard test_supervise test_gamma_physics
+    test_targets test_onboard test_supervise test_gamma_physics test_gamma_train_model
     test_daemon_config test_measured_csv test_timeline test_candump test_dbc test_montecarlo
     test_montecarlo_sources test_montecarlo_check)
   bc_unit_test(${t})

@@ -25,7 +25,6 @@
 static const double level_pct[BC_GAMMA_LEVELS] = {
     50.0, 90.0, 99.0, 99.9, 99.99, 99.999, 99.9999, 99.99999, 99.999999, 99.9999999,
 };
-#define LEVELS_TEXT "50, 90, 99, 99.9, 99.99, 99.999, 99.9999, 99.99999, 99.999999, 99.9999999"
 
 static const char *const position_names[] = {"passenger_P", "freight_P", "freight_G"};
 
@@ -64,7 +63,9 @@ int bc__curves_train_option(int argc, char **argv, int *i, curves_train *ct)
         }
         if (bc_gamma_level_index(pct, &ct->level) < 0) {
             bc_args_error(
-                CMD, "--confidence-level: %s is not one of the M_NVEBCL levels " LEVELS_TEXT, val);
+                CMD,
+                "--confidence-level: %s is not one of the M_NVEBCL levels " BC_GAMMA_LEVELS_TEXT,
+                val);
             return -1;
         }
         ct->have_level = true;
@@ -85,34 +86,10 @@ int bc__curves_train_check(const curves_train *ct)
 
 /* --- derivation ---------------------------------------------------------- */
 
-static int derive_error(const char *train_path, double v_max_kmh, int rc)
-{
-    const char *why;
-    switch (rc) {
-    case -EDOM:
-        why = "at mean friction the brake force of a vehicle reaches its dry-rail adhesion "
-              "limit, or a deceleration is not positive (the model needs friction-limited "
-              "braking)";
-        break;
-    case -EINVAL:
-        why = "no braked vehicle, or a vehicle without a usable friction law";
-        break;
-    case -ENOMEM:
-        why = "out of memory";
-        break;
-    default:
-        why = strerror(rc < 0 ? -rc : rc);
-        break;
-    }
-    fprintf(stderr, "bcurve: %s: no gamma braking model up to %g km/h: %s\n", train_path, v_max_kmh,
-            why);
-    return BC_EXIT_FAILURE;
-}
-
 /* One line per property of the derived model that limits what it states. */
 static void warn(const curves_train *ct, double v_max_kmh)
 {
-    const bc_gamma_physics *g = &ct->model;
+    const bc_gamma_physics *g = &ct->gt.model;
     if (g->flags & BC_GAMMA_NO_STATISTICS)
         fprintf(stderr,
                 "bcurve: warning: %s: no friction law has statistics: Kdry_rst = 1 at every "
@@ -142,45 +119,13 @@ static void warn(const curves_train *ct, double v_max_kmh)
                 ct->path);
 }
 
-/* SCENARIO.md 3 ranges the replaced train must still meet. */
-static int check_length(const char *scenario_path, const curves_train *ct, const bc_scenario *sc)
-{
-    if (!(ct->length_m > 0.0 && ct->length_m <= 4095.0)) {
-        fprintf(stderr, "bcurve: %s: train length %g m is outside (0, 4095] m\n", ct->path,
-                ct->length_m);
-        return BC_EXIT_FAILURE;
-    }
-    if (sc->train.antenna_offset_m > ct->length_m) {
-        fprintf(stderr,
-                "bcurve: %s: train.antenna_offset_m: %g m is beyond the length %g m of the "
-                "train in %s (expected at most the train length)\n",
-                scenario_path, sc->train.antenna_offset_m, ct->length_m, ct->path);
-        return BC_EXIT_FAILURE;
-    }
-    return BC_EXIT_OK;
-}
-
 int bc__curves_train_apply(const char *scenario_path, curves_train *ct, bc_scenario *sc)
 {
     if (!ct->path)
         return BC_EXIT_OK;
     bc_etcs_train *tr = &sc->train;
     const double v_max_kmh = round(bc_mps_to_kmh(tr->max_speed_mps) * KMH_ROUND) / KMH_ROUND;
-    if (!ct->have_level && bc_gamma_level_index(sc->nv.m_nvebcl_pct, &ct->level) < 0) {
-        fprintf(stderr,
-                "bcurve: %s: national_values.M_NVEBCL: %.10g is not one of the levels of a "
-                "derived Kdry_rst (expected one of " LEVELS_TEXT ", or give --confidence-level)\n",
-                scenario_path, sc->nv.m_nvebcl_pct);
-        return BC_EXIT_FAILURE;
-    }
-    if (v_max_kmh > BC_GAMMA_V_MAX_KMH) {
-        fprintf(stderr,
-                "bcurve: %s: train.max_speed_kmh: %g is above %g km/h, the highest speed of a "
-                "derived gamma model\n",
-                scenario_path, v_max_kmh, BC_GAMMA_V_MAX_KMH);
-        return BC_EXIT_FAILURE;
-    }
-    char err[512];
+    char err[512], level_name[512];
     bc_train *t = malloc(sizeof *t);
     if (!t) {
         fprintf(stderr, "bcurve: %s: out of memory\n", ct->path);
@@ -192,24 +137,22 @@ int bc__curves_train_apply(const char *scenario_path, curves_train *ct, bc_scena
         free(t);
         return BC_EXIT_FAILURE;
     }
-    bc_gamma_physics_params_default(&ct->params);
-    ct->params.v_max_mps = tr->max_speed_mps;
-    ct->params.seed = BC__CURVES_TRAIN_SEED;
-    rc = bc_gamma_physics_derive(t, &ct->params, &ct->model);
-    ct->length_m = t->length_m;
-    free(t);
-    if (rc < 0)
-        return derive_error(ct->path, v_max_kmh, rc);
-    if (check_length(scenario_path, ct, sc) != BC_EXIT_OK)
-        return BC_EXIT_FAILURE;
-    warn(ct, v_max_kmh);
-
     /* The braking description: the derived models, friction brakes only.
      * Interfaces, timings, speed, antenna, rotating mass and the normal
      * service model stay the scenario's. */
-    ct->position = tr->kind == BC_TRAIN_LAMBDA ? tr->lambda.position : tr->gamma.position;
-    if (bc_gamma_physics_apply(&ct->model, ct->level, ct->length_m, tr) < 0)
-        return derive_error(ct->path, v_max_kmh, -EINVAL);
+    snprintf(level_name, sizeof level_name, "%s: national_values.M_NVEBCL", scenario_path);
+    const bc_gamma_train_model_names names = {ct->path, scenario_path,
+                                              ct->have_level ? "--confidence-level" : level_name};
+    const double pct = ct->have_level ? level_pct[ct->level] : sc->nv.m_nvebcl_pct;
+    rc = bc_gamma_train_model_replace(t, pct, &names, tr, &ct->gt, err, sizeof err);
+    free(t);
+    if (rc < 0) {
+        fprintf(stderr, "bcurve: %s%s\n", err,
+                rc == -EINVAL && !ct->have_level ? "; or give --confidence-level" : "");
+        return BC_EXIT_FAILURE;
+    }
+    ct->level = ct->gt.level;
+    warn(ct, v_max_kmh);
     return BC_EXIT_OK;
 }
 
@@ -268,7 +211,7 @@ void bc__curves_train_write_json(FILE *out, const curves_train *ct)
 {
     if (!ct->path)
         return;
-    const bc_gamma_physics *g = &ct->model;
+    const bc_gamma_physics *g = &ct->gt.model;
     bc_gamma_set set;
     bc_gamma_physics_set(g, ct->level, &set);
     fputs(",\"train_file\":", out);
@@ -277,8 +220,8 @@ void bc__curves_train_write_json(FILE *out, const curves_train *ct)
     bc__curves_json_number(out, level_pct[ct->level]);
     fprintf(out, ",\"kdry_extrapolated\":%s", g->kdry_extrapolated[ct->level] ? "true" : "false");
     /* train.gamma of a scenario file, as used */
-    fprintf(out,
-            ",\n\"gamma\":{\"brake_position\":\"%s\",\"emergency\":", position_names[ct->position]);
+    fprintf(out, ",\n\"gamma\":{\"brake_position\":\"%s\",\"emergency\":",
+            position_names[ct->gt.position]);
     json_model(out, &set.emergency);
     fputs(",\"service\":", out);
     json_model(out, &set.service);
@@ -288,8 +231,7 @@ void bc__curves_train_write_json(FILE *out, const curves_train *ct)
     json_steps(out, &set.kwet_rst, "k");
     fputs("},\n\"gamma_physics\":{\"v_max_kmh\":", out);
     json_kmh(out, g->v_max_mps);
-    fprintf(out, ",\"n_draws\":%ld,\"seed\":%d,\"correlation\":", g->n_draws,
-            BC__CURVES_TRAIN_SEED);
+    fprintf(out, ",\"n_draws\":%ld,\"seed\":%d,\"correlation\":", g->n_draws, BC_GAMMA_TRAIN_SEED);
     bc__curves_json_number(out, g->correlation);
     fputs(",\"cv_no_intervals\":", out);
     bc__curves_json_number(out, g->cv_no_intervals);
@@ -300,7 +242,7 @@ void bc__curves_train_write_json(FILE *out, const curves_train *ct)
     fputs(",\"adhesion_use_max\":", out);
     bc__curves_json_number(out, g->adhesion_use_max);
     fputs(",\"length_m\":", out);
-    bc__curves_json_number(out, ct->length_m);
+    bc__curves_json_number(out, ct->gt.length_m);
     fputs(",\"kdry_rst_levels\":[", out);
     for (int l = 0; l < BC_GAMMA_LEVELS; l++) {
         fputs(l ? ",\n{\"level_pct\":" : "\n{\"level_pct\":", out);

@@ -11,23 +11,17 @@
 #include <stdio.h>
 
 #include "etcs/model.h"
-#include "gamma/gamma_physics.h"
+#include "gamma/train_model.h"
 
 #define BC__CURVES_MAX_SETS 64
-/* The derivation's fixed seed (documented in `bcurve curves --help`). */
-#define BC__CURVES_TRAIN_SEED 1
 
 typedef struct curves_train {
     const char *path; /* --train; NULL: the scenario's own train */
     const char *sets[BC__CURVES_MAX_SETS];
     size_t n_sets;
-    bool have_level; /* --confidence-level given */
-    int level;       /* level index (bc_gamma_level); from M_NVEBCL if not given */
-    /* set by bc__curves_train_apply */
-    bc_gamma_physics_params params;
-    bc_gamma_physics model;
-    bc_brake_position position;
-    double length_m;
+    bool have_level;         /* --confidence-level given */
+    int level;               /* level index (bc_gamma_level); from M_NVEBCL if not given */
+    bc_gamma_train_model gt; /* set by bc__curves_train_apply */
 } curves_train;
 
 /* Initialise ct: no --train. */
