@@ -76,6 +76,7 @@ add_library(bc_io STATIC
   io/train_file.c
   io/train_file_write.c
   io/scenario.c
+  io/scenario_train.c
   io/daemon_config.c
   io/measured_csv.c
   io/measured_csv_write.c
