@@ -11,6 +11,7 @@
 #include "io/scenario.h"
 #include "io/train_file.h"
 #include "platform/notify.h"
+#include "platform/rt.h"
 
 #define EXIT_USAGE 2
 

@@ -98,7 +98,10 @@ add_library(bc_platform STATIC
   platform/clock.c
   platform/canport.c
   platform/canport_socketcan.c
+  platform/canport_log.c
+  platform/canport_pair.c
   platform/notify.c
+  platform/rt.c
 )
 target_include_directories(bc_platform PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bc_platform PUBLIC bc_io)

@@ -24,6 +24,7 @@
 #include <unistd.h>
 
 #include "platform/clock.h"
+#include "platform/rt.h"
 
 #if defined(__SANITIZE_ADDRESS__)
 #define BC_TEST_ASAN 1

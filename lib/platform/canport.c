@@ -1,14 +1,14 @@
 /* The CAN port interface (canport.h): option handling, error-frame
- * decoding shared by every port, the read loop, the candump-log replay
- * port and the in-process pair. The SocketCAN specifics are in
- * canport_socketcan.c. */
+ * decoding shared by every port, the read loop of the socket ports, the
+ * dispatch to each kind and the accessors. The ports are in their own
+ * files: canport_socketcan.c (SocketCAN), canport_log.c (candump-log
+ * replay), canport_pair.c (the in-process socketpair). */
 #define _GNU_SOURCE
 #include "platform/canport_internal.h"
 
 #include <errno.h>
 #include <poll.h>
 #include <string.h>
-#include <sys/socket.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -39,7 +39,7 @@ const char *bc_canport_status_name(enum bc_canport_status s)
     return "unknown";
 }
 
-static struct bc_clock *port_clock(struct bc_canport *p)
+struct bc_clock *bc__canport_clock(struct bc_canport *p)
 {
     return p->clock ? p->clock : &p->own_clock;
 }
@@ -51,8 +51,7 @@ static int64_t mono_now_ns(void)
     return (int64_t)ts.tv_sec * BC_NS_PER_S + (int64_t)ts.tv_nsec;
 }
 
-/* Reset p and take the options common to every port. */
-static int port_init(struct bc_canport *p, const struct bc_canport_opts *opts, struct bc_clock *clk)
+int bc__canport_init(struct bc_canport *p, const struct bc_canport_opts *opts, struct bc_clock *clk)
 {
     memset(p, 0, sizeof *p);
     p->kind = BC__CANPORT_NONE;
@@ -73,7 +72,7 @@ static int port_init(struct bc_canport *p, const struct bc_canport_opts *opts, s
     return 0;
 }
 
-static int filters_pass(const struct bc_canport *p, uint32_t can_id)
+int bc__canport_filters_pass(const struct bc_canport *p, uint32_t can_id)
 {
     if (p->n_filters == 0)
         return 1;
@@ -143,155 +142,7 @@ int bc_canport_apply_error_frame(struct bc_canport *p, const bc_can_frame *f)
     return 0;
 }
 
-/* ---- opening ------------------------------------------------------------ */
-
-int bc_canport_open_socketcan(struct bc_canport *p, const char *ifname,
-                              const struct bc_canport_opts *opts, struct bc_clock *clk)
-{
-    static const struct bc_canport_opts defaults;
-    int rc = port_init(p, opts, clk);
-    if (rc < 0)
-        return rc;
-    rc = bc__canport_socketcan_open(p, ifname, opts ? opts : &defaults);
-    if (rc < 0)
-        return rc;
-    p->kind = BC__CANPORT_SOCKETCAN;
-    p->status = BC_CANPORT_ERROR_ACTIVE;
-    return 0;
-}
-
-static int log_init(struct bc_canport *p, const struct bc_canport_opts *opts, const char *name,
-                    struct bc_clock *clk)
-{
-    int rc = port_init(p, opts, clk);
-    if (rc < 0)
-        return rc;
-    p->log_speed = 1.0;
-    if (opts) {
-        if (!(opts->speed >= 0.0) || opts->speed > 1e9) { /* also NaN */
-            p->last_error = "replay speed must be > 0";
-            return -EINVAL;
-        }
-        if (opts->speed > 0.0)
-            p->log_speed = opts->speed;
-        if (opts->iface && opts->iface[0]) {
-            size_t n = strlen(opts->iface);
-            if (n >= BC_CAN_IFNAME_MAX) {
-                p->last_error = "interface name longer than 15 characters";
-                return -EINVAL;
-            }
-            memcpy(p->log_iface, opts->iface, n + 1);
-        }
-    }
-    const char *nm = name ? name : "(candump)";
-    size_t n = strlen(nm);
-    if (n >= sizeof p->log_name)
-        n = sizeof p->log_name - 1;
-    memcpy(p->log_name, nm, n);
-    p->log_name[n] = '\0';
-    return 0;
-}
-
-int bc_canport_open_log(struct bc_canport *p, const char *path, const struct bc_canport_opts *opts,
-                        struct bc_clock *clk)
-{
-    if (!path)
-        return -EINVAL;
-    int rc = log_init(p, opts, path, clk);
-    if (rc < 0)
-        return rc;
-    FILE *fp = fopen(path, "re");
-    if (!fp) {
-        p->last_error = "cannot open the candump log";
-        return -errno;
-    }
-    p->log_fp = fp;
-    bc_candump_reader_init_file(&p->log, fp, p->log_name);
-    p->kind = BC__CANPORT_LOG;
-    p->status = BC_CANPORT_ERROR_ACTIVE;
-    return 0;
-}
-
-int bc_canport_open_log_mem(struct bc_canport *p, const char *data, size_t len, const char *name,
-                            const struct bc_canport_opts *opts, struct bc_clock *clk)
-{
-    if (!data && len > 0)
-        return -EINVAL;
-    int rc = log_init(p, opts, name, clk);
-    if (rc < 0)
-        return rc;
-    bc_candump_reader_init_mem(&p->log, data, len, p->log_name);
-    p->kind = BC__CANPORT_LOG;
-    p->status = BC_CANPORT_ERROR_ACTIVE;
-    return 0;
-}
-
-/* What travels through the pair's socket: the frame and the writer's
- * stamps. Same process, so the same ABI on both ends. */
-struct pair_msg {
-    int64_t now_ns;
-    int64_t wall_ns;
-    bc_can_frame frame;
-};
-
-int bc_canport_open_pair(struct bc_canport *a, struct bc_canport *b, const char *iface,
-                         struct bc_clock *clk)
-{
-    const char *name = iface ? iface : "pair0";
-    size_t n = strlen(name);
-    int rc = port_init(a, NULL, clk);
-    if (rc == 0)
-        rc = port_init(b, NULL, clk);
-    if (rc < 0)
-        return rc;
-    if (n == 0 || n >= BC_CAN_IFNAME_MAX)
-        return -EINVAL;
-    int sv[2];
-    /* SEQPACKET keeps one frame per message and reports the other end's
-     * close as end of file. */
-    if (socketpair(AF_UNIX, SOCK_SEQPACKET | SOCK_NONBLOCK | SOCK_CLOEXEC, 0, sv) != 0)
-        return -errno;
-    struct bc_canport *ends[2] = {a, b};
-    for (int i = 0; i < 2; i++) {
-        ends[i]->kind = BC__CANPORT_PAIR;
-        ends[i]->status = BC_CANPORT_ERROR_ACTIVE;
-        ends[i]->fd = sv[i];
-        ends[i]->fd_frames = 1;
-        memcpy(ends[i]->iface, name, n + 1);
-    }
-    return 0;
-}
-
 /* ---- reading -------------------------------------------------------------- */
-
-static int pair_recv(struct bc_canport *p, bc_can_frame *f, int64_t *rx_ns)
-{
-    union {
-        struct pair_msg msg;
-        char raw[sizeof(struct pair_msg) + 1];
-    } buf;
-    ssize_t n = recv(p->fd, buf.raw, sizeof buf.raw, MSG_DONTWAIT);
-    if (n < 0) {
-        int e = errno;
-        return (e == EAGAIN || e == EWOULDBLOCK || e == EINTR) ? -EAGAIN : -e;
-    }
-    if (n == 0) {
-        p->status = BC_CANPORT_END;
-        p->last_error = "the other end of the pair is closed";
-        return -ENODATA;
-    }
-    if ((size_t)n != sizeof buf.msg) {
-        p->counters.rx_malformed++;
-        p->last_error = "pair message of unexpected size";
-        return 0;
-    }
-    *f = buf.msg.frame;
-    f->t_us = buf.msg.wall_ns / BC_NS_PER_US;
-    memcpy(f->iface, p->iface, sizeof f->iface);
-    f->dir = 0;
-    *rx_ns = buf.msg.now_ns;
-    return 1;
-}
 
 /* Wait until fd is readable or the monotonic deadline passes (< 0: no
  * deadline). 0 on readiness, timeout or signal (the caller re-checks),
@@ -321,14 +172,14 @@ static int socket_read(struct bc_canport *p, int64_t timeout_ns, bc_can_frame *r
     for (;;) {
         bc_can_frame f;
         int64_t rx = 0;
-        int rc = p->kind == BC__CANPORT_PAIR ? pair_recv(p, &f, &rx)
+        int rc = p->kind == BC__CANPORT_PAIR ? bc__canport_pair_recv(p, &f, &rx)
                                              : bc__canport_socketcan_recv(p, &f, &rx);
         if (rc == 1) {
             if (f.can_id & BC_CAN_ERR_FLAG) {
                 bc_canport_apply_error_frame(p, &f);
                 continue;
             }
-            if (!filters_pass(p, f.can_id)) {
+            if (!bc__canport_filters_pass(p, f.can_id)) {
                 p->counters.rx_filtered++;
                 continue;
             }
@@ -350,96 +201,6 @@ static int socket_read(struct bc_canport *p, int64_t timeout_ns, bc_can_frame *r
     }
 }
 
-/* Pacing time of a log frame: the anchor plus its offset from the first
- * frame, divided by the speed factor (integer arithmetic at speed 1 so a
- * real-time replay is exact to the nanosecond). */
-static int64_t log_due_ns(const struct bc_canport *p, int64_t t_us)
-{
-    int64_t dt_ns = (t_us - p->log_t0_us) * BC_NS_PER_US;
-    if (p->log_speed != 1.0)
-        dt_ns = (int64_t)((double)dt_ns / p->log_speed);
-    return p->log_anchor_ns + dt_ns;
-}
-
-/* Make p->log_next the next frame to pace: skip (and count) rejected lines
- * and frames this port does not deliver. 1 ready, 0 end, -EIO. */
-static int log_fetch(struct bc_canport *p)
-{
-    while (!p->log_have_next) {
-        bc_can_frame f;
-        int rc = bc_candump_reader_next(&p->log, &f);
-        if (rc == -EINVAL) {
-            p->counters.rx_log_rejected++;
-            p->last_error = NULL; /* the reader's "file:line: reason" */
-            continue;
-        }
-        if (rc < 0) {
-            p->last_error = NULL;
-            return rc;
-        }
-        if (rc == 0)
-            return 0;
-        if (!p->log_started) {
-            p->log_started = 1;
-            p->log_t0_us = f.t_us;
-            p->log_prev_us = f.t_us;
-            p->log_anchor_ns = bc_clock_now_ns(port_clock(p));
-        }
-        if (f.t_us < p->log_prev_us)
-            p->counters.rx_out_of_order++;
-        p->log_prev_us = f.t_us;
-        if (p->log_iface[0] && strcmp(f.iface, p->log_iface) != 0) {
-            p->counters.rx_filtered++;
-            continue;
-        }
-        if (!(f.can_id & BC_CAN_ERR_FLAG) && !filters_pass(p, f.can_id)) {
-            p->counters.rx_filtered++;
-            continue;
-        }
-        p->log_next = f;
-        p->log_have_next = 1;
-    }
-    return 1;
-}
-
-static int log_read(struct bc_canport *p, int64_t timeout_ns, bc_can_frame *ret_frame,
-                    int64_t *ret_rx_ns)
-{
-    struct bc_clock *clk = port_clock(p);
-    if (p->status == BC_CANPORT_END)
-        return -ENODATA;
-    int64_t deadline = timeout_ns < 0 ? -1 : bc_clock_now_ns(clk) + timeout_ns;
-    for (;;) {
-        int rc = log_fetch(p);
-        if (rc < 0)
-            return rc;
-        if (rc == 0) {
-            p->status = BC_CANPORT_END;
-            return -ENODATA;
-        }
-        int64_t due = log_due_ns(p, p->log_next.t_us);
-        if (deadline >= 0 && due > deadline) {
-            rc = bc_clock_sleep_until_ns(clk, deadline);
-            return rc < 0 ? rc : 0;
-        }
-        if (due > bc_clock_now_ns(clk)) {
-            rc = bc_clock_sleep_until_ns(clk, due);
-            if (rc < 0)
-                return rc;
-        }
-        p->log_have_next = 0;
-        if (p->log_next.can_id & BC_CAN_ERR_FLAG) {
-            bc_canport_apply_error_frame(p, &p->log_next);
-            continue;
-        }
-        p->counters.rx_frames++;
-        *ret_frame = p->log_next;
-        if (ret_rx_ns)
-            *ret_rx_ns = due;
-        return 1;
-    }
-}
-
 int bc_canport_read(struct bc_canport *p, int64_t timeout_ns, bc_can_frame *ret_frame,
                     int64_t *ret_rx_ns)
 {
@@ -448,7 +209,7 @@ int bc_canport_read(struct bc_canport *p, int64_t timeout_ns, bc_can_frame *ret_
     case BC__CANPORT_PAIR:
         return socket_read(p, timeout_ns, ret_frame, ret_rx_ns);
     case BC__CANPORT_LOG:
-        return log_read(p, timeout_ns, ret_frame, ret_rx_ns);
+        return bc__canport_log_read(p, timeout_ns, ret_frame, ret_rx_ns);
     case BC__CANPORT_NONE:
         break;
     }
@@ -477,20 +238,6 @@ static int frame_sendable(const bc_can_frame *f)
     return f->len8_dlc == 0 || (f->len == 8 && f->len8_dlc >= 9 && f->len8_dlc <= 15);
 }
 
-static int pair_send(struct bc_canport *p, const bc_can_frame *f)
-{
-    struct bc_clock *clk = port_clock(p);
-    struct pair_msg msg;
-    memset(&msg, 0, sizeof msg);
-    msg.now_ns = bc_clock_now_ns(clk);
-    msg.wall_ns = bc_clock_wall_ns(clk);
-    msg.frame = *f;
-    ssize_t n = send(p->fd, &msg, sizeof msg, MSG_DONTWAIT | MSG_NOSIGNAL);
-    if (n < 0)
-        return -errno;
-    return (size_t)n == sizeof msg ? 0 : -EIO;
-}
-
 int bc_canport_write(struct bc_canport *p, const bc_can_frame *frame)
 {
     int rc;
@@ -505,7 +252,7 @@ int bc_canport_write(struct bc_canport *p, const bc_can_frame *frame)
         if ((frame->can_id & BC_CAN_ERR_FLAG) ? (frame->is_fd || frame->len > BC_CAN_MAX_DLEN)
                                               : !frame_sendable(frame))
             return -EINVAL;
-        rc = pair_send(p, frame);
+        rc = bc__canport_pair_send(p, frame);
         break;
     case BC__CANPORT_SOCKETCAN:
         if (!frame_sendable(frame))

@@ -115,6 +115,21 @@ fail:
     return rc;
 }
 
+int bc_canport_open_socketcan(struct bc_canport *p, const char *ifname,
+                              const struct bc_canport_opts *opts, struct bc_clock *clk)
+{
+    static const struct bc_canport_opts defaults;
+    int rc = bc__canport_init(p, opts, clk);
+    if (rc < 0)
+        return rc;
+    rc = bc__canport_socketcan_open(p, ifname, opts ? opts : &defaults);
+    if (rc < 0)
+        return rc;
+    p->kind = BC__CANPORT_SOCKETCAN;
+    p->status = BC_CANPORT_ERROR_ACTIVE;
+    return 0;
+}
+
 static int64_t ts_ns(const struct timespec *ts)
 {
     return (int64_t)ts->tv_sec * BC_NS_PER_S + (int64_t)ts->tv_nsec;

@@ -11,9 +11,8 @@
  *  - "wall": CLOCK_REALTIME (real) or wall_base_ns + now (simulated); used
  *    only to stamp records, never for deadlines.
  *
- * Also here: the real-time helpers of the daemon's start-up (memory locking,
- * SCHED_FIFO) and wake-up jitter measurement. None of them prints; each
- * reports through its return code. */
+ * Also here: wake-up jitter measurement. The real-time helpers of the
+ * daemon's start-up (memory locking, SCHED_FIFO) are rt.h. */
 #ifndef BC_PLATFORM_CLOCK_H
 #define BC_PLATFORM_CLOCK_H
 
@@ -74,25 +73,6 @@ int bc_clock_sim_set_ns(struct bc_clock *clk, int64_t t_ns);
 
 /* 1 if clk is the simulated clock, 0 otherwise. */
 int bc_clock_is_simulated(const struct bc_clock *clk);
-
-/* ---- Real-time start-up helpers -------------------------------------- */
-
-/* mlockall(MCL_CURRENT | MCL_FUTURE): keep the daemon's pages resident so
- * a cycle never waits on a page fault. Never aborts.
- * Returns 0, -EPERM (not permitted: no CAP_IPC_LOCK), -ENOMEM (over
- * RLIMIT_MEMLOCK) or another negative errno. Describe with
- * bc_rt_strerror(). */
-int bc_rt_lock_memory(void);
-
-/* Switch the calling thread to SCHED_FIFO at `priority` (Linux: 1..99,
- * checked against sched_get_priority_min/max). Never aborts.
- * Returns 0, -EINVAL (priority out of range), -EPERM (not permitted: no
- * CAP_SYS_NICE and RLIMIT_RTPRIO too low) or another negative errno. */
-int bc_rt_set_fifo(int priority);
-
-/* A short constant text for a bc_rt_* return code: "ok", "not permitted",
- * "over the locked-memory limit", "invalid priority", "failed". */
-const char *bc_rt_strerror(int rc);
 
 /* ---- Wake-up jitter -------------------------------------------------- */
 
