@@ -21,6 +21,7 @@
 #include "io/bcframes.h"
 #include "io/candump.h"
 #include "io/dbc.h"
+#include "io/dbc_internal.h"
 
 #define SHIPPED_DBC BC_SOURCE_DIR "/sim-feeds/can/brakecurve.dbc"
 

@@ -2,6 +2,7 @@
  * build-up times and the location-dependent terms of SUBSET-026 3.13.4 -
  * 3.13.6 (shared/docs/ETCS.md sections 2 - 4). See context.h. */
 #include "etcs/context.h"
+#include "etcs/context_internal.h"
 
 #include <errno.h>
 #include <math.h>

@@ -5,6 +5,7 @@
 #include <math.h>
 #include <stdio.h>
 
+#include "etcs/context_internal.h"
 #include "physics/units.h"
 
 static const char *const curve_names[BC_DECEL_KINDS] = {"EBD (A_safe)", "SBD (A_expected)",

@@ -7,6 +7,7 @@
  * unique. Messages and signals go into a scratch copy, so *ret is untouched
  * on failure. */
 #include "io/dbc.h"
+#include "io/dbc_internal.h"
 #include "io/slurp.h"
 
 #include <errno.h>

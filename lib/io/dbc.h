@@ -141,10 +141,4 @@ int bc_dbc_signal_in_range(const bc_dbc_signal *s, double phys);
 int bc_dbc_message_decode(const bc_dbc *db, const bc_dbc_message *m, const uint8_t *data,
                           size_t len, double *ret_phys, uint64_t *ret_active);
 
-/* Internal, shared by dbc.c and dbc_codec.c: one past the last byte that
- * holds a bit of s (1..64), or -1 if s reaches past 64 bytes; the 512-bit
- * mask of the bits of s (bit 8 * byte + bit-in-byte), s inside 64 bytes. */
-int bc__dbc_signal_end(const bc_dbc_signal *s);
-void bc__dbc_signal_mask(const bc_dbc_signal *s, uint64_t ret_mask[8]);
-
 #endif

@@ -9,6 +9,7 @@
  * makes a Motorola signal a contiguous run L_msb .. L_msb + length - 1,
  * which is how positions are computed here. */
 #include "io/dbc.h"
+#include "io/dbc_internal.h"
 
 #include <errno.h>
 #include <float.h>
