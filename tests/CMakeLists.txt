@@ -51,6 +51,14 @@ endforeach()
 add_test(NAME cli_curves COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run-curves-cli-tests.sh
   $<TARGET_FILE:bcurve> ${PROJECT_SOURCE_DIR}/tests/data/etcs)
 
+# The layer rules of docs/architecture.md hold for every #include and every
+# library target (scripts/check-layers), and the check finds violations.
+find_program(PYTHON3 NAMES python3 REQUIRED)
+add_test(NAME layer_rules COMMAND ${PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check-layers
+  ${PROJECT_SOURCE_DIR})
+add_test(NAME layer_rules_detect COMMAND bash
+  ${CMAKE_CURRENT_SOURCE_DIR}/layers/run-layer-check-tests.sh ${PROJECT_SOURCE_DIR})
+
 # Formatting is part of the build's contract (STYLE.md).
 find_program(CLANG_FORMAT NAMES clang-format clang-format-14)
 if(CLANG_FORMAT)
