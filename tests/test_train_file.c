@@ -338,27 +338,6 @@ static void long_expanded_name_keeps_its_suffix(void **state)
     free(t);
 }
 
-static void file_is_read_from_disk(void **state)
-{
-    (void)state;
-    char path[] = "/tmp/test_train_file_XXXXXX";
-    char err[256];
-    int fd = mkstemp(path);
-    assert_true(fd >= 0);
-    FILE *f = fdopen(fd, "w");
-    assert_non_null(f);
-    for (const char *s = ADE19; *s; s++)
-        fputc(*s == '\'' ? '"' : *s, f);
-    fclose(f);
-    bc_train *t = calloc(1, sizeof *t);
-    assert_non_null(t);
-    int rc = bc_train_file_read(path, NULL, 0, t, err, sizeof err);
-    unlink(path);
-    assert_int_equal(rc, 0);
-    assert_string_equal(t->name, "ADE 19");
-    free(t);
-}
-
 /* ADE19 into a temporary file (path is the mkstemp template). */
 static void write_ade19(char *path)
 {
@@ -369,6 +348,21 @@ static void write_ade19(char *path)
     for (const char *s = ADE19; *s; s++)
         fputc(*s == '\'' ? '"' : *s, f);
     assert_int_equal(fclose(f), 0);
+}
+
+static void file_is_read_from_disk(void **state)
+{
+    (void)state;
+    char path[] = "/tmp/test_train_file_XXXXXX";
+    char err[256];
+    write_ade19(path);
+    bc_train *t = calloc(1, sizeof *t);
+    assert_non_null(t);
+    int rc = bc_train_file_read(path, NULL, 0, t, err, sizeof err);
+    unlink(path);
+    assert_int_equal(rc, 0);
+    assert_string_equal(t->name, "ADE 19");
+    free(t);
 }
 
 /* bc_train_file_write_scaled (the diagnosed train of bcurve diagnose) gives
