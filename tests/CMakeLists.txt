@@ -17,8 +17,8 @@ foreach(t IN ITEMS
     test_pipe test_cylinder test_integrate test_train_file
     test_ref_ade19 test_ref_korail
     test_etcs_model test_conversion test_margins test_scenario test_curve test_limits
-    test_targets test_onboard test_supervise test_gamma_physics
-    test_daemon_config test_measured_csv test_candump test_dbc test_montecarlo
+    test_targets test_onboard test_supervise test_gamma_physics test_gamma_train_model
+    test_daemon_config test_measured_csv test_timeline test_candump test_dbc test_montecarlo
     test_montecarlo_sources test_montecarlo_check test_sort)
   bc_unit_test(${t})
 endforeach()
@@ -51,6 +51,14 @@ foreach(case IN LISTS BC_ETCS_REF_CASES)
 endforeach()
 add_test(NAME cli_curves COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run-curves-cli-tests.sh
   $<TARGET_FILE:bcurve> ${PROJECT_SOURCE_DIR}/tests/data/etcs)
+
+# The layer rules of docs/architecture.md hold for every #include and every
+# library target (scripts/check-layers), and the check finds violations.
+find_program(PYTHON3 NAMES python3 REQUIRED)
+add_test(NAME layer_rules COMMAND ${PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check-layers
+  ${PROJECT_SOURCE_DIR})
+add_test(NAME layer_rules_detect COMMAND bash
+  ${CMAKE_CURRENT_SOURCE_DIR}/layers/run-layer-check-tests.sh ${PROJECT_SOURCE_DIR})
 
 # Formatting is part of the build's contract (STYLE.md).
 find_program(CLANG_FORMAT NAMES clang-format clang-format-14)
