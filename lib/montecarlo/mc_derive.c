@@ -138,13 +138,9 @@ static int mrange(void *arg, long lo, long hi)
     const mjob *j = arg;
     const bc__mc_sampler *s = j->s;
     const int nq = j->q_hi - j->q_lo;
-    bc_train *work = malloc(sizeof *work);
-    bc_stop_plan *plan = NULL;
-    int rc = work ? 0 : -ENOMEM;
-    if (rc == 0) {
-        bc__mc_work_init(s, work);
-        rc = bc_stop_plan_create(work, &s->cfg, &plan);
-    }
+    bc_train *work;
+    bc_stop_plan *plan;
+    int rc = bc__mc_worker_init(s, &work, &plan);
     for (long i = lo; i < hi && rc == 0; i++) {
         double lw, x[BC__MC_NVAR];
         bc_gamma_variates fv;

@@ -71,6 +71,11 @@ void bc__mc_work_init(const bc__mc_sampler *s, bc_train *work);
 void bc__mc_draw_stop(const bc__mc_sampler *s, const bc__mc_tilt *tilt, uint64_t seed, long i,
                       bc_train *work, double *ret_lw, double *x, bc_gamma_variates *ret_fv);
 
+/* A thread's private copy of s's train (bc__mc_work_init) and a stop plan
+ * for it: 0, -ENOMEM or the plan's error (*ret_work, *ret_plan to free /
+ * bc_stop_plan_destroy in any case; NULL when not made). */
+int bc__mc_worker_init(const bc__mc_sampler *s, bc_train **ret_work, bc_stop_plan **ret_plan);
+
 /* fn(ctx, lo, hi) over a split of 0..n-1 into min(n_threads, n) ranges,
  * one thread each (the caller's thread takes the last). Returns the error
  * of the lowest failing range, -ENOMEM or -EAGAIN, else 0. */

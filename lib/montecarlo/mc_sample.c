@@ -241,6 +241,17 @@ void bc__mc_work_init(const bc__mc_sampler *s, bc_train *work)
     }
 }
 
+int bc__mc_worker_init(const bc__mc_sampler *s, bc_train **ret_work, bc_stop_plan **ret_plan)
+{
+    bc_train *work = malloc(sizeof *work);
+    *ret_plan = NULL;
+    *ret_work = work;
+    if (!work)
+        return -ENOMEM;
+    bc__mc_work_init(s, work);
+    return bc_stop_plan_create(work, &s->cfg, ret_plan);
+}
+
 typedef struct job {
     const bc__mc_sampler *s;
     const bc__mc_tilt *tilt;
@@ -255,13 +266,9 @@ static int run_range(void *arg, long lo, long hi)
 {
     job *j = arg;
     const bc__mc_sampler *s = j->s;
-    bc_train *work = malloc(sizeof *work);
-    bc_stop_plan *plan = NULL;
-    int rc = work ? 0 : -ENOMEM;
-    if (rc == 0) {
-        bc__mc_work_init(s, work);
-        rc = bc_stop_plan_create(work, &s->cfg, &plan);
-    }
+    bc_train *work;
+    bc_stop_plan *plan;
+    int rc = bc__mc_worker_init(s, &work, &plan);
     for (long i = lo; i < hi && rc == 0; i++) {
         double lw, x[BC__MC_NVAR];
         bc__mc_draw_stop(s, j->tilt, j->seed, i, work, &lw, x, NULL);

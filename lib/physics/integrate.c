@@ -668,6 +668,17 @@ static void set_result(const bc_stop_plan *p, double v0_mps, double s, double t_
     *ret = r;
 }
 
+/* The EN 14531 step of both loops of run(): s, v and t after step j with
+ * the speed change dv; -ETIME past t_max. */
+static inline int step_on(const bc_stop_plan *p, int j, double dv, double *v, double *s,
+                          double *t_s)
+{
+    *s += p->cfg.dt_s * (*v - 0.5 * dv);
+    *v -= dv;
+    *t_s = (double)(j + 1) * p->cfg.dt_s;
+    return *t_s > p->cfg.t_max_s ? -ETIME : 0;
+}
+
 /* Does the stop need nothing but the constant speed factors of its groups
  * (laws by initial speed or constant, no adhesion limit that can bind)? */
 static int constant_groups(const bc_stop_plan *p, const group_run *gr)
@@ -708,10 +719,7 @@ static int run_constant(const bc_stop_plan *p, const group_run *gr, double v0_mp
             t_s += tau;
             break;
         }
-        s += dt * (v - 0.5 * dv);
-        v -= dv;
-        t_s = (double)(j + 1) * dt;
-        if (t_s > p->cfg.t_max_s)
+        if (step_on(p, j, dv, &v, &s, &t_s) < 0)
             return -ETIME;
     }
     set_result(p, v0_mps, s, t_s, 0, j + 1, ret);
@@ -774,10 +782,7 @@ static int run(const bc_stop_plan *p, double v0_mps, int reference, bc_trace_fn 
             }
             break;
         }
-        s += dt * (v - 0.5 * dv);
-        v -= dv;
-        t_s = (double)(j + 1) * dt;
-        if (t_s > p->cfg.t_max_s)
+        if (step_on(p, j, dv, &v, &s, &t_s) < 0)
             return -ETIME;
     }
     set_result(p, v0_mps, s, t_s, adh, j + 1, ret);
