@@ -22,6 +22,10 @@ foreach(t IN ITEMS
     test_montecarlo_sources test_montecarlo_check test_montecarlo_derive test_sort)
   bc_unit_test(${t})
 endforeach()
+# The 20-seed derivation test runs 3 seeds under the sanitizers.
+if(BC_SANITIZE)
+  target_compile_definitions(test_montecarlo_derive PRIVATE BC_SANITIZED_BUILD=1)
+endif()
 # The KORAIL campaign check samples every source (a stop plan per stop):
 # fewer runs in the sanitizer build (tolerances in test_montecarlo.c).
 if(BC_SANITIZE)

@@ -155,7 +155,12 @@ static void derived_curve_holds_over_twenty_derivation_seeds(void **state)
     assert_non_null(g);
     const double speeds_kmh[4] = {30.0, 60.0, 90.0, 120.0};
     double dmin = INFINITY, dmax = 0.0, worst = 0.0;
-    for (uint64_t seed = 1; seed <= 20; seed++) {
+#ifdef BC_SANITIZED_BUILD
+    const uint64_t n_seeds = 3; /* the sanitizers are 10-20 times slower: seeds 1-3 */
+#else
+    const uint64_t n_seeds = 20;
+#endif
+    for (uint64_t seed = 1; seed <= n_seeds; seed++) {
         bc_mc_derive_params dp = dparams(120.0, 1u << 3, seed);
         assert_int_equal(bc_mc_derive_gamma(t, &p, &dp, g, NULL), 0);
         for (int q = 0; q < 4; q++) {
@@ -183,9 +188,9 @@ static void derived_curve_holds_over_twenty_derivation_seeds(void **state)
                          c.exceed_upper, c.degenerate ? " (degenerate)" : "");
         }
     }
-    printf("99.9 %%, 20 derivation seeds: model from 120 km/h %.1f .. %.1f m, largest check "
+    printf("99.9 %%, %d derivation seeds: model from 120 km/h %.1f .. %.1f m, largest check "
            "bound %.3g (limit 1e-3)\n",
-           dmin, dmax, worst);
+           (int)n_seeds, dmin, dmax, worst);
     /* stable: the 120 km/h distance moves by less than 2 % over the seeds */
     assert_true(dmax - dmin < 0.02 * dmin);
     free(g);
