@@ -8,7 +8,7 @@ target_link_libraries(bc_dds PUBLIC bc_idl_types)
 
 # The daemon.
 add_executable(brakecurved main.c loop.c inputs.c record.c publish.c dds_inputs.c
-  train_data.c)
+  dds_decode.c train_data.c)
 target_link_libraries(brakecurved PRIVATE bc_dds bc_io bc_etcs bc_platform bc_physics)
 target_compile_definitions(brakecurved PRIVATE BC_VERSION="${PROJECT_VERSION}")
 install(TARGETS brakecurved RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,7 +1,8 @@
 /* brakecurved's wiring (docs/daemon.md): the state of one daemon process,
- * shared by main.c (start-up), inputs.c (latching CAN frames), loop.c (the
- * fixed-step loop) and record.c (the JSON-lines record). The decisions are
- * lib/etcs/onboard.c's. */
+ * shared by main.c (start-up), inputs.c (decoding CAN frames), dds_inputs.c
+ * (decoding DDS samples), loop.c (the fixed-step loop) and record.c (the
+ * JSON-lines record). The decisions are the library's: the input latch
+ * (lib/etcs/latch.c) judges every input, lib/etcs/onboard.c the cycle. */
 #ifndef BC_DAEMON_DAEMON_H
 #define BC_DAEMON_DAEMON_H
 
@@ -9,6 +10,7 @@
 #include <stdint.h>
 #include <stdio.h>
 
+#include "etcs/latch.h"
 #include "etcs/onboard.h"
 #include "io/bcframes.h"
 #include "io/daemon_config.h"
@@ -16,54 +18,6 @@
 #include "platform/canport.h"
 #include "platform/clock.h"
 #include "physics/units.h"
-
-/* Why an input frame or sample was not applied (counted in Health). */
-typedef enum {
-    BC_REJECT_STALE = 0,
-    BC_REJECT_OUT_OF_RANGE,
-    BC_REJECT_NAN,
-    BC_REJECT_CRC,
-    BC_REJECT_COUNTER,
-    BC_REJECT_CAN_ERROR,
-    BC_REJECT_BUS_OFF,
-    BC_REJECT_PUBLISHER_GONE,
-    BC_REJECT_PARSE,
-    BC_REJECT_REASONS
-} bc_reject_reason;
-
-const char *bc_reject_reason_name(bc_reject_reason r);
-
-/* The input kinds Health reports (the IDL's InputKind). */
-typedef enum {
-    BC_INPUT_SPEED_POSITION = 0,
-    BC_INPUT_BRAKE_PIPE,
-    BC_INPUT_TRAIN_DATA,
-    BC_INPUT_MOVEMENT_AUTHORITY,
-    BC_INPUT_CAN,
-    BC_INPUT_KINDS
-} bc_input_kind;
-
-typedef struct bc_input_stats {
-    uint64_t accepted;
-    uint64_t rejected[BC_REJECT_REASONS];
-    int64_t last_ns; /* clock time of the last accepted sample, INT64_MIN if none */
-} bc_input_stats;
-
-/* The latest accepted values of the CAN signals (docs/daemon.md, "CAN
- * signals"). Odometry needs both its frames (speed and position). */
-typedef struct bc_latched {
-    bool have_speed, have_position;
-    int64_t speed_ns, position_ns;
-    double v_mps, a_mps2;
-    double front_m, over_m, under_m;
-    bool have_bp;
-    int64_t bp_ns;
-    double p_bp_kpa, p_bc_kpa;
-    bool have_counter[3];
-    uint32_t counter[3];
-    bool dds_have_counter[2]; /* DDS SpeedPosition, BrakePipe */
-    uint32_t dds_counter[2];
-} bc_latched;
 
 /* Where the braking model comes from (the IDL's ModelSource). */
 typedef enum { BC_MODEL_LAMBDA = 0, BC_MODEL_GAMMA, BC_MODEL_PHYSICS } bc_model_source;
@@ -112,8 +66,7 @@ typedef struct bc_daemon {
     bc_dbc *dbc;
     bc_bcframes frames;
     bc_onboard *ob;
-    bc_latched in;
-    bc_input_stats stats[BC_INPUT_KINDS];
+    bc_latch latch; /* every input's validation, ageing and counting */
     bc_cycle_stats cycle_stats;
     FILE *record;
     uint32_t curves_version;
@@ -124,17 +77,15 @@ typedef struct bc_daemon {
     void *dds;                    /* bc_dds*, NULL without DDS (daemon/publish.c) */
 } bc_daemon;
 
-/* inputs.c: count an input sample or frame as applied / rejected. */
-void bc_daemon_accept(bc_daemon *d, bc_input_kind k, int64_t now_ns);
-void bc_daemon_reject(bc_daemon *d, bc_input_kind k, bc_reject_reason r);
-
 /* inputs.c: take every CAN frame that has arrived by now, decode it with
- * the DBC and latch what is valid; count the rest. */
+ * the DBC and hand it to the latch with its counter, CRC verdict and
+ * receive time. */
 void bc_daemon_poll_can(bc_daemon *d);
 
-/* dds_inputs.c: with inputs.dds, take the newest SpeedPosition, BrakePipe
- * and MovementAuthority samples, validate and latch them (received at
- * now_ns) and count the reader statuses (no-op without DDS). */
+/* dds_inputs.c: with inputs.dds, take the newest SpeedPosition, BrakePipe,
+ * TrainData and MovementAuthority samples, decode them for the latch
+ * (received at now_ns, with their source time, counter and the samples
+ * superseded) and count the reader statuses (no-op without DDS). */
 void bc_daemon_poll_dds(bc_daemon *d, int64_t now_ns);
 
 /* train_data.c: the configured train and the lambda factors as the models
@@ -143,13 +94,12 @@ void bc_daemon_poll_dds(bc_daemon *d, int64_t now_ns);
 void bc_daemon_models_init(bc_daemon *d, const bc_etcs_train *scenario_train,
                            const bc_etcs_train *configured);
 
-/* train_data.c: validate a TrainData sample (brakecurve_TrainData *) and,
- * if it is usable, switch the onboard train from the next cycle on; a
- * rejected one is counted by reason, named on stderr and the train kept. */
-void bc_daemon_apply_train_data(bc_daemon *d, const void *sample, int64_t now_ns);
-
-/* inputs.c: the onboard inputs of this cycle from the latched values. */
-void bc_daemon_cycle_inputs(const bc_daemon *d, int64_t now_ns, bc_onboard_inputs *ret);
+/* train_data.c: a TrainData sample checked by the latch and, if the model
+ * it asks for can be supplied, switch the onboard train from the next
+ * cycle on; a rejected one is counted by reason, named on stderr and the
+ * train kept. */
+void bc_daemon_apply_train_data(bc_daemon *d, const bc_input_meta *m, const bc_input_train_data *t,
+                                const void *sample);
 
 /* record.c: one JSON line per published sample. */
 void bc_record_limits(FILE *f, const bc_daemon *d, int64_t now_ns, const bc_onboard_output *o);

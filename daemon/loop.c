@@ -60,7 +60,7 @@ int bc_daemon_run(bc_daemon *d)
         bc_daemon_poll_can(d);
         bc_daemon_poll_dds(d, now);
         bc_onboard_inputs in;
-        bc_daemon_cycle_inputs(d, now, &in);
+        bc_latch_cycle_inputs(&d->latch, now, &in);
         bc_onboard_output out;
         bc_onboard_cycle(d->ob, &in, &out);
         if (out.curves_changed)

@@ -203,8 +203,15 @@ int main(int argc, char **argv)
                                  : sc.nv.m_nvebcl_pct;
     d.as_fast_as_possible = a.fast;
     d.max_cycles = a.cycles;
-    for (int k = 0; k < BC_INPUT_KINDS; k++)
-        d.stats[k].last_ns = INT64_MIN;
+    bc_latch_config lc;
+    bc_latch_config_default(&lc);
+    lc.max_age_s = d.cfg.max_input_age_s;
+    lc.max_clock_diff_s = d.cfg.max_clock_diff_s;
+    lc.seq_window = d.cfg.sequence_window;
+    lc.resync_frames = d.cfg.resync_frames;
+    lc.tolerance_m = d.cfg.odometry_tolerance_m;
+    lc.max_accel_mps2 = d.cfg.odometry_max_accel_mps2;
+    bc_latch_init(&d.latch, &lc);
     if (a.fast)
         bc_clock_init_simulated(&d.clock, 0, 0);
     else

@@ -214,11 +214,13 @@ static void publish_health(bc_daemon *d, bc_dds *dds, int64_t now_ns)
         h->cycle_time_max_us = sorted[n - 1];
     }
     for (int k = 0; k < BC_INPUT_KINDS && k < brakecurve_INPUT_KIND_COUNT; k++) {
-        const bc_input_stats *s = &d->stats[k];
+        const bc_input_stats *s = &d->latch.stats[k];
         h->inputs[k].age_ns = s->accepted ? now_ns - s->last_ns : -1;
         h->inputs[k].accepted = s->accepted;
         for (int r = 0; r < BC_REJECT_REASONS && r < brakecurve_REJECT_REASON_COUNT; r++)
             h->inputs[k].rejected[r] = s->rejected[r];
+        h->inputs[k].lost = s->lost;
+        h->inputs[k].superseded = s->superseded;
     }
     slot_commit(sl, BC_DDS_HEALTH);
 }
@@ -235,7 +237,7 @@ void bc_publish_cycle(bc_daemon *d, int64_t now_ns, const bc_onboard_output *o)
         brakecurve_SupervisionLimits *l = &sl->u.limits;
         bc_dds_sample_init(dds, BC_DDS_SUPERVISION_LIMITS, l);
         l->cycle = o->cycle;
-        l->input_time_ns = d->in.speed_ns;
+        l->input_time_ns = d->latch.speed_ns;
         l->output_time_ns = now_ns;
         l->curves_version = d->curves_version;
         l->monitoring = (brakecurve_Monitoring)o->monitoring;
@@ -245,7 +247,7 @@ void bc_publish_cycle(bc_daemon *d, int64_t now_ns, const bc_onboard_output *o)
         l->tco = o->tco;
         l->sb = o->sb;
         l->eb = o->eb;
-        l->v_est_mps = d->in.have_speed ? d->in.v_mps : NAN;
+        l->v_est_mps = d->latch.have_speed ? d->latch.v_mps : NAN;
         l->v_mrsp_mps = o->v_mrsp_mps;
         l->v_permitted_mps = o->v_permitted_mps;
         l->v_warning_mps = o->v_warning_mps;

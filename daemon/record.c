@@ -34,8 +34,8 @@ void bc_record_limits(FILE *f, const bc_daemon *d, int64_t now_ns, const bc_onbo
     flag(f, "tco", o->tco);
     flag(f, "sb", o->sb);
     flag(f, "eb", o->eb);
-    num(f, "v_est_mps", d->in.have_speed ? d->in.v_mps : NAN);
-    num(f, "front_m", d->in.have_position ? d->in.front_m : NAN);
+    num(f, "v_est_mps", d->latch.have_speed ? d->latch.v_mps : NAN);
+    num(f, "front_m", d->latch.have_position ? d->latch.front_m : NAN);
     num(f, "v_mrsp_mps", o->v_mrsp_mps);
     num(f, "v_permitted_mps", o->v_permitted_mps);
     num(f, "v_warning_mps", o->v_warning_mps);
@@ -83,15 +83,20 @@ void bc_record_health(FILE *f, const bc_daemon *d, int64_t now_ns)
             "{\"topic\":\"Health\",\"train_id\":\"%s\",\"time_ns\":%" PRId64
             ",\"last_cycle\":%" PRIu64 ",\"inputs\":{",
             d->cfg.train_id, now_ns, d->ob->cycle);
-    static const char *const kinds[BC_INPUT_KINDS] = {"speed_position", "brake_pipe", "train_data",
-                                                      "movement_authority", "can"};
     for (int k = 0; k < BC_INPUT_KINDS; k++) {
-        const bc_input_stats *s = &d->stats[k];
-        fprintf(f, "%s\"%s\":{\"accepted\":%" PRIu64, k ? "," : "", kinds[k], s->accepted);
+        const bc_input_stats *s = &d->latch.stats[k];
+        fprintf(f, "%s\"%s\":{\"accepted\":%" PRIu64, k ? "," : "",
+                bc_input_kind_name((bc_input_kind)k), s->accepted);
         for (int r = 0; r < BC_REJECT_REASONS; r++)
             if (s->rejected[r])
                 fprintf(f, ",\"%s\":%" PRIu64, bc_reject_reason_name((bc_reject_reason)r),
                         s->rejected[r]);
+        /* zero counts are left out, so that a record of clean inputs stays
+         * as it was before these counters existed */
+        if (s->lost)
+            fprintf(f, ",\"lost\":%" PRIu64, s->lost);
+        if (s->superseded)
+            fprintf(f, ",\"superseded\":%" PRIu64, s->superseded);
         fputc('}', f);
     }
     fputs("}}\n", f);

@@ -1,7 +1,8 @@
-/* TrainData over DDS (docs/daemon.md, "Train data"): a sample is checked
- * field by field (NaN, ranges, the consistency of the model it asks for
- * with what the daemon can supply) and, if usable, switches the onboard
- * train from the next cycle on. The models it may select are prepared at
+/* TrainData over DDS (docs/daemon.md, "Train data"): the input latch checks
+ * a sample field by field (NaN, enumerations, ranges, an increasing
+ * version); here the model it asks for is checked against what the daemon
+ * can supply and, if usable, switches the onboard train from the next
+ * cycle on. The models it may select are prepared at
  * start-up (bc_daemon_models_init), so that applying one is a fixed-size
  * copy: no allocation. A rejected sample is counted in Health by reason,
  * named on stderr once, and the train in use is kept. */
@@ -19,11 +20,6 @@ _Static_assert((int)brakecurve_MODEL_LAMBDA == (int)BC_MODEL_LAMBDA, "ModelSourc
 _Static_assert((int)brakecurve_MODEL_GAMMA == (int)BC_MODEL_GAMMA, "ModelSource");
 _Static_assert((int)brakecurve_MODEL_PHYSICS == (int)BC_MODEL_PHYSICS, "ModelSource");
 
-/* Plausibility bounds of the consist summary. */
-#define MAX_LENGTH_M 3000.0
-#define MAX_SPEED_KMH 600.0
-#define MAX_VEHICLES 1000u
-#define MAX_MASS_KG 1.0e8
 /* Agreement of the summary with the configured train file: its length
  * within 1 cm, its mass within 0.1 %. */
 #define FILE_LENGTH_TOL_M 0.01
@@ -135,47 +131,18 @@ static int make_train(const bc_train_models *m, const brakecurve_TrainData *s, b
     return 0;
 }
 
-static int check_sample(const bc_daemon *d, const brakecurve_TrainData *s, refusal *r)
-{
-    if (bc_dds_sample_check(BC_DDS_TRAIN_DATA, s) < 0 ||
-        memchr(s->train_file, '\0', sizeof s->train_file) == NULL)
-        return refuse(r, BC_REJECT_OUT_OF_RANGE, "train_id/train_file", 0.0,
-                      "NUL-terminated strings");
-    if (s->model_source > brakecurve_MODEL_PHYSICS)
-        return refuse(r, BC_REJECT_OUT_OF_RANGE, "model_source", (double)s->model_source,
-                      "MODEL_LAMBDA, MODEL_GAMMA or MODEL_PHYSICS");
-    if (s->brake_position > brakecurve_BRAKE_POSITION_FREIGHT_G)
-        return refuse(r, BC_REJECT_OUT_OF_RANGE, "brake_position", (double)s->brake_position,
-                      "a BrakePosition");
-    const double x[] = {s->length_m, s->max_speed_mps, s->mass_kg, s->brake_percentage_pct};
-    const char *const names[] = {"length_m", "max_speed_mps", "mass_kg", "brake_percentage_pct"};
-    /* the brake percentage is NaN for a train that is not a lambda train */
-    int n_finite = s->model_source == brakecurve_MODEL_LAMBDA ? 4 : 3;
-    for (int i = 0; i < n_finite; i++)
-        if (!isfinite(x[i]))
-            return refuse(r, BC_REJECT_NAN, names[i], x[i], "a number");
-    if (d->models.have_version && (uint32_t)(s->version - d->models.version) - 1u >= 0x7FFFFFFFu)
-        return refuse(r, BC_REJECT_COUNTER, "version", (double)s->version,
-                      "more than the applied version");
-    if (!(s->length_m > 0.0 && s->length_m <= MAX_LENGTH_M))
-        return refuse(r, BC_REJECT_OUT_OF_RANGE, "length_m", s->length_m, "0 < length <= 3000 m");
-    if (!(s->max_speed_mps > 0.0 && s->max_speed_mps <= bc_kmh_to_mps(MAX_SPEED_KMH)))
-        return refuse(r, BC_REJECT_OUT_OF_RANGE, "max_speed_mps", s->max_speed_mps,
-                      "0 < speed <= 600 km/h");
-    if (s->n_vehicles < 1 || s->n_vehicles > MAX_VEHICLES)
-        return refuse(r, BC_REJECT_OUT_OF_RANGE, "n_vehicles", (double)s->n_vehicles, "1..1000");
-    if (!(s->mass_kg > 0.0 && s->mass_kg <= MAX_MASS_KG))
-        return refuse(r, BC_REJECT_OUT_OF_RANGE, "mass_kg", s->mass_kg, "0 < mass <= 1e8 kg");
-    return 0;
-}
-
-void bc_daemon_apply_train_data(bc_daemon *d, const void *sample, int64_t now_ns)
+void bc_daemon_apply_train_data(bc_daemon *d, const bc_input_meta *m, const bc_input_train_data *t,
+                                const void *sample)
 {
     const brakecurve_TrainData *s = sample;
     refusal r;
-    int rc = check_sample(d, s, &r);
-    if (rc == 0)
-        rc = make_train(&d->models, s, &next_train, &r);
+    int rc = bc_latch_train_data_check(&d->latch, m, t, &r.reason, r.text, sizeof r.text);
+    if (rc != 0) {
+        fprintf(stderr, "brakecurved: TrainData version %u rejected (%s): %s; train data kept\n",
+                (unsigned)t->version, bc_reject_reason_name(r.reason), r.text);
+        return;
+    }
+    rc = make_train(&d->models, s, &next_train, &r);
     if (rc == 0) {
         /* the curves must be buildable with it: the trial on the current track */
         trial_sc = d->ob->sc;
@@ -188,7 +155,7 @@ void bc_daemon_apply_train_data(bc_daemon *d, const void *sample, int64_t now_ns
         }
     }
     if (rc < 0) {
-        bc_daemon_reject(d, BC_INPUT_TRAIN_DATA, r.reason);
+        bc_latch_reject(&d->latch, BC_INPUT_TRAIN_DATA, r.reason);
         fprintf(stderr, "brakecurved: TrainData version %u rejected (%s): %s; train data kept\n",
                 (unsigned)s->version, bc_reject_reason_name(r.reason), r.text);
         return;
@@ -197,5 +164,5 @@ void bc_daemon_apply_train_data(bc_daemon *d, const void *sample, int64_t now_ns
     d->models.have_version = true;
     d->models.version = s->version;
     d->model_source = (bc_model_source)s->model_source;
-    bc_daemon_accept(d, BC_INPUT_TRAIN_DATA, now_ns);
+    bc_latch_train_data_applied(&d->latch, t, m->rx_ns);
 }

@@ -26,6 +26,7 @@ add_library(bc_etcs STATIC
   etcs/limits.c
   etcs/targets.c
   etcs/onboard.c
+  etcs/latch.c
   etcs/supervise.c
   etcs/sbfeedback.c
   etcs/gamma_physics.c

@@ -6,11 +6,13 @@
 #include <math.h>
 #include <string.h>
 
+#include "etcs/latch.h"
 #include "etcs/margins.h"
 #include "physics/units.h"
 
 static const char *const safe_names[BC_SAFE_REASONS] = {
-    "none", "speed_unknown", "input_invalid", "curves_failed", "no_authority",
+    "none",          "speed_unknown", "input_invalid",
+    "curves_failed", "no_authority",  "odometry_implausible",
 };
 
 const char *bc_safe_reason_name(bc_safe_reason r)
@@ -320,9 +322,10 @@ static void safe_reaction(const bc_onboard *ob, bc_safe_reason why, bc_onboard_o
 
 static bool inputs_valid(const bc_onboard_inputs *in)
 {
-    return isfinite(in->t_s) && isfinite(in->odometry_t_s) && isfinite(in->v_mps) &&
-           in->v_mps >= 0.0 && in->v_mps < bc_kmh_to_mps(600.0) && isfinite(in->a_mps2) &&
-           fabs(in->a_mps2) < 20.0 && isfinite(in->front_m) && isfinite(in->over_m) &&
+    /* the input latch's bounds (etcs/latch.h), so that what it accepts the
+     * cycle accepts */
+    return isfinite(in->t_s) && isfinite(in->odometry_t_s) && bc_input_speed_ok(in->v_mps) &&
+           bc_input_accel_ok(in->a_mps2) && isfinite(in->front_m) && isfinite(in->over_m) &&
            in->over_m >= 0.0 && isfinite(in->under_m) && in->under_m >= 0.0;
 }
 
@@ -439,6 +442,10 @@ int bc_onboard_cycle(bc_onboard *ob, const bc_onboard_inputs *in, bc_onboard_out
         return -EINVAL;
     ob->cycle++;
     clear_output(ob, ret);
+    if (in->have_odometry && in->odometry_implausible) {
+        safe_reaction(ob, BC_SAFE_ODOMETRY_IMPLAUSIBLE, ret);
+        return 0;
+    }
     if (!in->have_odometry || !(in->t_s - in->odometry_t_s <= ob->cfg.max_input_age_s)) {
         safe_reaction(ob, BC_SAFE_SPEED_UNKNOWN, ret);
         return 0;

@@ -27,10 +27,12 @@
  * commanded until the cause is gone). */
 typedef enum {
     BC_SAFE_NONE = 0,
-    BC_SAFE_SPEED_UNKNOWN, /* no valid speed/position sample, or too old */
-    BC_SAFE_INPUT_INVALID, /* a sample out of range, NaN, fronts out of order */
-    BC_SAFE_CURVES_FAILED, /* a target's curves could not be built (deceleration <= 0) */
-    BC_SAFE_NO_AUTHORITY,  /* the front is at or beyond the EOA */
+    BC_SAFE_SPEED_UNKNOWN,        /* no valid speed/position sample, or too old */
+    BC_SAFE_INPUT_INVALID,        /* a sample out of range, NaN, fronts out of order */
+    BC_SAFE_CURVES_FAILED,        /* a target's curves could not be built (deceleration <= 0) */
+    BC_SAFE_NO_AUTHORITY,         /* the front is at or beyond the EOA */
+    BC_SAFE_ODOMETRY_IMPLAUSIBLE, /* the odometry failed a plausibility check (etcs/latch.h):
+                                     held until standstill */
     BC_SAFE_REASONS
 } bc_safe_reason;
 
@@ -45,18 +47,20 @@ void bc_onboard_config_default(bc_onboard_config *ret);
 
 /* The inputs latched at the start of a cycle. */
 typedef struct bc_onboard_inputs {
-    double t_s;             /* cycle time (simulated or monotonic) */
-    bool have_odometry;     /* a speed/position sample has been received */
-    double odometry_t_s;    /* its time stamp, same clock as t_s */
-    double v_mps;           /* V_est >= 0 */
-    double a_mps2;          /* measured acceleration */
-    double front_m;         /* destfront */
-    double over_m, under_m; /* confidence interval, >= 0 */
-    bool have_brake_pipe;   /* p_bp_kpa holds a valid, current main brake pipe
-                               pressure (false: the SB feedback has no effect) */
-    double p_bp_kpa;        /* main brake pipe pressure [kPa] (A.3.10 unit) */
-    bool trip_acknowledged; /* the driver acknowledges the train trip (DMI); ends
-                               the trip status at standstill only */
+    double t_s;                /* cycle time (simulated or monotonic) */
+    bool have_odometry;        /* a speed/position sample has been received */
+    double odometry_t_s;       /* its time stamp, same clock as t_s */
+    double v_mps;              /* V_est >= 0 */
+    double a_mps2;             /* measured acceleration */
+    double front_m;            /* destfront */
+    double over_m, under_m;    /* confidence interval, >= 0 */
+    bool have_brake_pipe;      /* p_bp_kpa holds a valid, current main brake pipe
+                                  pressure (false: the SB feedback has no effect) */
+    double p_bp_kpa;           /* main brake pipe pressure [kPa] (A.3.10 unit) */
+    bool odometry_implausible; /* the input latch found the odometry implausible: the safe
+                                  reaction odometry_implausible */
+    bool trip_acknowledged;    /* the driver acknowledges the train trip (DMI); ends
+                                  the trip status at standstill only */
 } bc_onboard_inputs;
 
 /* The published result of one cycle. Speeds in m/s, distances in m; a

@@ -12,7 +12,10 @@
 static const char *const top_keys[] = {"format", "train_id", "cycle_ms", "scenario",
                                        "train",  "inputs",   "dds",      "realtime"};
 static const char *const train_keys[] = {"file", "confidence_level_pct"};
-static const char *const input_keys[] = {"max_age_ms", "can", "dds"};
+static const char *const input_keys[] = {
+    "max_age_ms", "max_clock_diff_ms", "sequence_window", "resync_frames", "odometry", "can",
+    "dds"};
+static const char *const odometry_keys[] = {"tolerance_m", "max_accel_mps2"};
 static const char *const can_keys[] = {"port", "interface", "log", "dbc"};
 static const char *const dds_keys[] = {"enabled", "domain"};
 static const char *const rt_keys[] = {"mlock", "priority"};
@@ -64,14 +67,48 @@ static int read_can(bc__jctx *c, json_t *can, const char *dir, bc_daemon_config 
     return rc < 0 ? rc : 0;
 }
 
+/* inputs.odometry: the latch's plausibility thresholds (docs/daemon.md). */
+static int read_odometry(bc__jctx *c, json_t *in, bc_daemon_config *d)
+{
+    json_t *o = NULL;
+    int rc = bc__jget_object(c, in, "odometry", 0,
+                             "an object {\"tolerance_m\", \"max_accel_mps2\"}", &o);
+    if (rc <= 0)
+        return rc;
+    size_t mark = bc__jpath_key(c, "odometry");
+    const bc__jrange tol_r = {0.0, 100.0, 0, 0};
+    const bc__jrange acc_r = {0.5, 20.0, 0, 0};
+    rc = bc__jcheck_keys(c, o, odometry_keys, N(odometry_keys), NULL);
+    if (rc == 0)
+        rc = bc__jget_number(c, o, "tolerance_m", &tol_r, 0, &d->odometry_tolerance_m);
+    if (rc >= 0)
+        rc = bc__jget_number(c, o, "max_accel_mps2", &acc_r, 0, &d->odometry_max_accel_mps2);
+    bc__jpath_pop(c, mark);
+    return rc;
+}
+
 static int read_inputs(bc__jctx *c, json_t *in, const char *dir, bc_daemon_config *d)
 {
     int rc = bc__jcheck_keys(c, in, input_keys, N(input_keys), NULL);
     double age_ms = d->max_input_age_s * 1000.0;
-    const bc__jrange age_r = {10.0, 10000.0, 0, 0};
+    double diff_ms = d->max_clock_diff_s * 1000.0;
+    int window = (int)d->sequence_window, resync = (int)d->resync_frames;
+    /* older than a second is no current odometry: the safe reaction would
+     * come later than the cycle can bound it */
+    const bc__jrange age_r = {20.0, 1000.0, 0, 0};
+    const bc__jrange diff_r = {0.0, 1000.0, 0, 0};
     json_t *can = NULL;
     if (rc == 0)
         rc = bc__jget_number(c, in, "max_age_ms", &age_r, 0, &age_ms);
+    if (rc >= 0)
+        rc = bc__jget_number(c, in, "max_clock_diff_ms", &diff_r, 0, &diff_ms);
+    /* the 4-bit CAN counter: a step back must stay distinguishable (k < 8) */
+    if (rc >= 0)
+        rc = bc__jget_int(c, in, "sequence_window", 1, 7, 0, &window);
+    if (rc >= 0)
+        rc = bc__jget_int(c, in, "resync_frames", 2, 15, 0, &resync);
+    if (rc >= 0)
+        rc = read_odometry(c, in, d);
     if (rc >= 0)
         rc = bc__jget_bool(c, in, "dds", 0, &d->dds_inputs);
     if (rc >= 0)
@@ -79,6 +116,9 @@ static int read_inputs(bc__jctx *c, json_t *in, const char *dir, bc_daemon_confi
     if (rc < 0)
         return rc;
     d->max_input_age_s = age_ms / 1000.0;
+    d->max_clock_diff_s = diff_ms / 1000.0;
+    d->sequence_window = (unsigned)window;
+    d->resync_frames = (unsigned)resync;
     if (can) {
         size_t mark = bc__jpath_key(c, "can");
         rc = read_can(c, can, dir, d);
@@ -123,6 +163,11 @@ static int build(bc__jctx *c, json_t *doc, const char *dir, bc_daemon_config *re
     d.cycle_ms = 100;
     d.confidence_level_pct = NAN;
     d.max_input_age_s = 0.5;
+    d.max_clock_diff_s = 0.2;
+    d.sequence_window = 3;
+    d.resync_frames = 3;
+    d.odometry_tolerance_m = 5.0;
+    d.odometry_max_accel_mps2 = 5.0;
     snprintf(d.can_interface, sizeof d.can_interface, "can0");
     d.dds_enabled = true;
     d.mlock = true;

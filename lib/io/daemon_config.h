@@ -19,7 +19,12 @@ typedef struct bc_daemon_config {
     char scenario_path[BC_DAEMON_PATH_MAX];   /* train, national values, initial MA, options */
     char train_file_path[BC_DAEMON_PATH_MAX]; /* "" or a train file: physics-derived gamma model */
     double confidence_level_pct;              /* for the train file's Kdry_rst; NaN: M_NVEBCL */
-    double max_input_age_s;                   /* inputs.max_age_ms, default 500 ms */
+    double max_input_age_s;                   /* inputs.max_age_ms 20-1000, default 500 ms */
+    double max_clock_diff_s;                  /* inputs.max_clock_diff_ms 0-1000, default 200 ms */
+    unsigned sequence_window;                 /* inputs.sequence_window 1-7, default 3 */
+    unsigned resync_frames;                   /* inputs.resync_frames 2-15, default 3 */
+    double odometry_tolerance_m;              /* inputs.odometry.tolerance_m 0-100, default 5 m */
+    double odometry_max_accel_mps2;           /* inputs.odometry.max_accel_mps2 0.5-20, default 5 */
     bc_can_port_kind can_port;                /* inputs.can.port */
     char can_interface[32];                   /* SocketCAN interface, default "can0" */
     char can_log_path[BC_DAEMON_PATH_MAX];    /* candump log for port "candump" */

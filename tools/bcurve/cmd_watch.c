@@ -14,6 +14,7 @@
 
 #include "args.h"
 #include "dds.h"
+#include "etcs/latch.h"
 #include "etcs/onboard.h"
 #include "etcs/supervise.h"
 #include "physics/units.h"
@@ -167,12 +168,10 @@ static void print_limits_text(const brakecurve_SupervisionLimits *s)
     putchar('\n');
 }
 
-static const char *const input_names[brakecurve_INPUT_KIND_COUNT] = {
-    "speed_position", "brake_pipe", "train_data", "movement_authority", "can"};
-
-static const char *const reject_names[brakecurve_REJECT_REASON_COUNT] = {
-    "stale",   "out_of_range",   "nan",  "crc", "counter", "can_error",
-    "bus_off", "publisher_gone", "parse"};
+/* The input kinds and reject reasons are the input latch's (etcs/latch.h,
+ * tied to the IDL in daemon/dds.c). */
+#define input_name(k) bc_input_kind_name((bc_input_kind)(k))
+#define reject_name(r) bc_reject_reason_name((bc_reject_reason)(r))
 
 static void print_health_text(const brakecurve_Health *h)
 {
@@ -185,9 +184,9 @@ static void print_health_text(const brakecurve_Health *h)
     for (int k = 0; k < brakecurve_INPUT_KIND_COUNT; k++) {
         const brakecurve_InputHealth *in = &h->inputs[k];
         if (in->age_ns < 0)
-            printf(" %s -", input_names[k]);
+            printf(" %s -", input_name(k));
         else
-            printf(" %s %.0f ms", input_names[k], (double)in->age_ns / 1e6);
+            printf(" %s %.0f ms", input_name(k), (double)in->age_ns / 1e6);
         for (int r = 0; r < brakecurve_REJECT_REASON_COUNT; r++) {
             rejected[r] += in->rejected[r];
             total += in->rejected[r];
@@ -199,7 +198,7 @@ static void print_health_text(const brakecurve_Health *h)
         for (int r = 0; r < brakecurve_REJECT_REASON_COUNT; r++) {
             if (rejected[r] == 0)
                 continue;
-            printf("%s%s %llu", sep, reject_names[r], (unsigned long long)rejected[r]);
+            printf("%s%s %llu", sep, reject_name(r), (unsigned long long)rejected[r]);
             sep = ", ";
         }
         putchar(')');
@@ -279,9 +278,11 @@ static void print_health_json(const brakecurve_Health *h, const bc_dds_sample_in
         json_object_set_new(j, "accepted", json_integer((json_int_t)in->accepted));
         json_t *rej = json_object();
         for (int r = 0; r < brakecurve_REJECT_REASON_COUNT; r++)
-            json_object_set_new(rej, reject_names[r], json_integer((json_int_t)in->rejected[r]));
+            json_object_set_new(rej, reject_name(r), json_integer((json_int_t)in->rejected[r]));
         json_object_set_new(j, "rejected", rej);
-        json_object_set_new(inputs, input_names[k], j);
+        json_object_set_new(j, "lost", json_integer((json_int_t)in->lost));
+        json_object_set_new(j, "superseded", json_integer((json_int_t)in->superseded));
+        json_object_set_new(inputs, input_name(k), j);
     }
     json_object_set_new(o, "inputs", inputs);
     emit(o);
