@@ -208,6 +208,7 @@ int main(int argc, char **argv)
     lc.max_age_s = d.cfg.max_input_age_s;
     lc.max_clock_diff_s = d.cfg.max_clock_diff_s;
     lc.seq_window = d.cfg.sequence_window;
+    lc.dds_seq_window = d.cfg.dds_sequence_window;
     lc.resync_frames = d.cfg.resync_frames;
     lc.tolerance_m = d.cfg.odometry_tolerance_m;
     lc.max_accel_mps2 = d.cfg.odometry_max_accel_mps2;

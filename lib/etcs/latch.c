@@ -58,6 +58,7 @@ void bc_latch_config_default(bc_latch_config *ret)
     ret->max_age_s = 0.5;
     ret->max_clock_diff_s = 0.2;
     ret->seq_window = 3;
+    ret->dds_seq_window = 16;
     ret->resync_frames = 3;
     ret->tolerance_m = 5.0;
     ret->max_accel_mps2 = 5.0;
@@ -75,6 +76,8 @@ int bc_latch_init(bc_latch *l, const bc_latch_config *cfg)
         bc_latch_config_default(&l->cfg);
     if (l->cfg.seq_window < 1)
         l->cfg.seq_window = 1;
+    if (l->cfg.dds_seq_window < 1)
+        l->cfg.dds_seq_window = 1;
     if (l->cfg.resync_frames < 2)
         l->cfg.resync_frames = 2;
     for (int k = 0; k < BC_INPUT_KINDS; k++)
@@ -149,7 +152,8 @@ static bool sequence_ok(bc_latch *l, const bc_input_meta *m)
     const uint32_t mask =
         m->counter_bits >= 32 ? UINT32_MAX : (UINT32_C(1) << m->counter_bits) - 1u;
     const uint32_t c = m->counter & mask;
-    const uint32_t k = l->cfg.seq_window + m->superseded;
+    const uint32_t k =
+        (m->counter_bits >= 32 ? l->cfg.dds_seq_window : l->cfg.seq_window) + m->superseded;
     if (!q->have) {
         q->have = true;
         q->last = c;

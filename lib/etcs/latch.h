@@ -197,8 +197,12 @@ typedef struct bc_latch_config {
                                 sample whose source time is older on reception is delayed */
     double max_clock_diff_s; /* inputs.max_clock_diff_ms: source time ahead of the train's
                                 clock by more is rejected (clock) */
-    uint32_t seq_window;     /* inputs.sequence_window k: a counter must advance 1..k
-                                (plus the samples the transport superseded) */
+    uint32_t seq_window;     /* inputs.sequence_window k: a 4-bit CAN counter must advance
+                                1..k */
+    uint32_t dds_seq_window; /* inputs.dds_sequence_window: a 32-bit DDS counter must advance
+                                1..k (plus the samples the reader superseded): a reader that
+                                keeps the newest sample only sees every k-th of a feed k
+                                times faster than the cycle */
     uint32_t resync_frames;  /* inputs.resync_frames: consecutive in-sequence frames that
                                 confirm a counter jump */
     double tolerance_m;      /* inputs.odometry.tolerance_m: position vs integrated speed,
@@ -208,7 +212,7 @@ typedef struct bc_latch_config {
     double standstill_mps;   /* at or below: standstill (the onboard's) */
 } bc_latch_config;
 
-/* 500 ms, 200 ms, 3, 3, 5 m, 5 m/s^2, 0.05 km/h. */
+/* 500 ms, 200 ms, 3, 16, 3, 5 m, 5 m/s^2, 0.05 km/h. */
 void bc_latch_config_default(bc_latch_config *ret);
 
 /* Fixed rules (docs/daemon.md): the integrated-speed reference is renewed

@@ -93,6 +93,7 @@ static int read_inputs(bc__jctx *c, json_t *in, const char *dir, bc_daemon_confi
     double age_ms = d->max_input_age_s * 1000.0;
     double diff_ms = d->max_clock_diff_s * 1000.0;
     int window = (int)d->sequence_window, resync = (int)d->resync_frames;
+    int dds_window = (int)d->dds_sequence_window;
     /* older than a second is no current odometry: the safe reaction would
      * come later than the cycle can bound it */
     const bc__jrange age_r = {20.0, 1000.0, 0, 0};
@@ -105,6 +106,8 @@ static int read_inputs(bc__jctx *c, json_t *in, const char *dir, bc_daemon_confi
     /* the 4-bit CAN counter: a step back must stay distinguishable (k < 8) */
     if (rc >= 0)
         rc = bc__jget_int(c, in, "sequence_window", 1, 7, 0, &window);
+    if (rc >= 0)
+        rc = bc__jget_int(c, in, "dds_sequence_window", 1, 1000, 0, &dds_window);
     if (rc >= 0)
         rc = bc__jget_int(c, in, "resync_frames", 2, 15, 0, &resync);
     if (rc >= 0)
@@ -119,6 +122,7 @@ static int read_inputs(bc__jctx *c, json_t *in, const char *dir, bc_daemon_confi
     d->max_clock_diff_s = diff_ms / 1000.0;
     d->sequence_window = (unsigned)window;
     d->resync_frames = (unsigned)resync;
+    d->dds_sequence_window = (unsigned)dds_window;
     if (can) {
         size_t mark = bc__jpath_key(c, "can");
         rc = read_can(c, can, dir, d);
@@ -166,6 +170,7 @@ static int build(bc__jctx *c, json_t *doc, const char *dir, bc_daemon_config *re
     d.max_clock_diff_s = 0.2;
     d.sequence_window = 3;
     d.resync_frames = 3;
+    d.dds_sequence_window = 16;
     d.odometry_tolerance_m = 5.0;
     d.odometry_max_accel_mps2 = 5.0;
     snprintf(d.can_interface, sizeof d.can_interface, "can0");

@@ -22,6 +22,7 @@ typedef struct bc_daemon_config {
     double max_input_age_s;                   /* inputs.max_age_ms 20-1000, default 500 ms */
     double max_clock_diff_s;                  /* inputs.max_clock_diff_ms 0-1000, default 200 ms */
     unsigned sequence_window;                 /* inputs.sequence_window 1-7, default 3 */
+    unsigned dds_sequence_window;             /* inputs.dds_sequence_window 1-1000, default 16 */
     unsigned resync_frames;                   /* inputs.resync_frames 2-15, default 3 */
     double odometry_tolerance_m;              /* inputs.odometry.tolerance_m 0-100, default 5 m */
     double odometry_max_accel_mps2;           /* inputs.odometry.max_accel_mps2 0.5-20, default 5 */

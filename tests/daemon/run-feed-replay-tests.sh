@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # `bcurve feed --replay` (tools/bcurve/feed_replay.c): a candump log paced
 # onto DDS or SocketCAN.
-#   dds: the demo's approach (log time 111 s to 123 s) replayed 5 times
-#        faster onto loopback DDS into brakecurved (inputs.dds, 20 ms
-#        cycle: 100 ms of log per cycle, as the demo's own replay), with
+#   dds: the demo's approach (log time 111 s to 123 s) replayed in real
+#        time onto loopback DDS into brakecurved (inputs.dds, 20 ms cycle;
+#        real time, because the input latch checks the position against
+#        the integrated speed: a faster replay is implausible odometry), with
 #        `bcurve watch` in a third process: the supervision passes through
 #        Indication, Warning and Intervention, in order, at the watcher.
 #   can: onto a SocketCAN interface ($BC_TEST_CAN_IF, default vcan0). On a
@@ -78,15 +79,15 @@ pids+=($watch_pid)
 "$D" --config "$TMP/dds.conf" --record "$TMP/rec.jsonl" > "$TMP/d.out" 2> "$TMP/d.err" &
 d_pid=$!
 pids+=($d_pid)
-expect_exit 0 "the approach replayed 5 x faster onto DDS" "$BC" feed --replay "$TMP/approach.candump" --dds \
-  --dbc "$SRC/sim-feeds/can/brakecurve.dbc" --domain "$DOMAIN" --rate 5
+expect_exit 0 "the approach replayed in real time onto DDS" "$BC" feed --replay "$TMP/approach.candump" --dds \
+  --dbc "$SRC/sim-feeds/can/brakecurve.dbc" --domain "$DOMAIN" --rate 1
 cp "$TMP/out" "$TMP/replay.json"
 frames=$(wc -l < "$TMP/approach.candump")
 grep -q "\"frames\": $frames," "$TMP/replay.json" && ok "every frame of the log replayed ($frames)" || bad "summary: $(cat "$TMP/replay.json")"
 grep -q "\"speed_position\": $((frames / 3))," "$TMP/replay.json" && ok "one SpeedPosition per period" || bad "summary: $(cat "$TMP/replay.json")"
 dur=$(sed -n 's/^ *"duration_s": \([0-9.eE+-]*\),*$/\1/p' "$TMP/replay.json")
-# 12 s of log at rate 5: 2.4 s (+ 1 s for the end's 0.2 s linger and scheduling on a loaded machine)
-awk -v d="$dur" 'BEGIN { exit !(d >= 2.3 && d <= 3.4) }' && ok "paced: $dur s for 12 s of log at rate 5" || bad "took $dur s"
+# 12 s of log at rate 1: 12 s (+ 1 s for the end's 0.2 s linger and scheduling on a loaded machine)
+awk -v d="$dur" 'BEGIN { exit !(d >= 11.9 && d <= 13.0) }' && ok "paced: $dur s for 12 s of log at rate 1" || bad "took $dur s"
 sleep 0.5
 kill -INT "$d_pid"
 wait "$d_pid"

@@ -43,7 +43,8 @@ static const char help[] =
     "            acceleration (fronts: front - confidence_under_m, front, front +\n"
     "            confidence_over_m; quality from the frames' status: valid,\n"
     "            degraded, else invalid; flag simulated; counter +1 per sample;\n"
-    "            source time the log time), and one BrakePipe sample per BC_Brake\n"
+    "            source time the time of publication, as a sensor gateway stamps\n"
+    "            it), and one BrakePipe sample per BC_Brake\n"
     "            frame. Frames with a bad CRC or of other ids are not published and\n"
     "            are counted. Publishing starts when the first reader of\n"
     "            SpeedPosition (a daemon) has matched, waiting at most 30 s.\n"
@@ -183,6 +184,15 @@ static brakecurve_SpeedQuality quality_of(uint8_t a, uint8_t b)
     return brakecurve_QUALITY_INVALID;
 }
 
+/* The time of publication (UNIX epoch): a replayed frame is measured now
+ * for its reader, which judges freshness by it (docs/daemon.md). */
+static int64_t wall_now_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
+
 /* One frame onto DDS: 0, or a negative errno of a write. */
 static int publish_frame(replay *r, const bc_can_frame *f)
 {
@@ -201,7 +211,7 @@ static int publish_frame(replay *r, const bc_can_frame *f)
         if (rc == 0 && r->have_odometry) {
             brakecurve_SpeedPosition *s = &r->sp;
             bc_dds_sample_init(&r->dds, BC_DDS_SPEED_POSITION, s);
-            s->source_time_ns = f->t_us * 1000;
+            s->source_time_ns = wall_now_ns();
             s->counter = r->sp_counter++;
             s->d_est_front_m = p.front_position_m;
             s->d_min_safe_front_m = p.front_position_m - p.confidence_under_m;
@@ -222,7 +232,7 @@ static int publish_frame(replay *r, const bc_can_frame *f)
         rc = bc_bcframes_decode_brake(&r->bf, f, &b);
         if (rc == 0) {
             bc_dds_sample_init(&r->dds, BC_DDS_BRAKE_PIPE, &r->bp);
-            r->bp.source_time_ns = f->t_us * 1000;
+            r->bp.source_time_ns = wall_now_ns();
             r->bp.counter = r->bp_counter++;
             r->bp.p_kpa = b.brake_pipe_kpa;
             int w = bc_dds_write_brake_pipe(&r->dds, &r->bp);
