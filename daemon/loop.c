@@ -48,6 +48,7 @@ int bc_daemon_run(bc_daemon *d)
     const int64_t watchdog_ns = (int64_t)d->watchdog_usec * 1000 / 2;
     bool ready_sent = false;
     uint64_t cycles = 0;
+    int64_t last_now = t0;
     for (;;) {
         if (stop_requested)
             break;
@@ -55,6 +56,7 @@ int bc_daemon_run(bc_daemon *d)
             return 1;
         int64_t now = bc_clock_now_ns(&d->clock);
         int64_t start_real = now;
+        last_now = now;
         if (d->replay)
             bc_clock_sim_set_ns(&d->log_clock, next - t0);
         bc_daemon_poll_can(d);
@@ -104,6 +106,10 @@ int bc_daemon_run(bc_daemon *d)
             next += (late / period_ns + 1) * period_ns;
         }
     }
+    /* the record closes with the counts of every input handed in (the
+     * periodic Health may be up to a second older) */
+    if (d->record && cycles > 0 && last_health != last_now)
+        bc_record_health(d->record, d, last_now);
     bc_notify_stopping();
     return 0;
 }

@@ -118,6 +118,15 @@ target_link_libraries(dds_pub_inputs PRIVATE bc_dds)
 add_test(NAME daemon_dds_inputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-dds-input-tests.sh
   $<TARGET_FILE:brakecurved> $<TARGET_FILE:bcurve> ${PROJECT_SOURCE_DIR} 62 $<TARGET_FILE:dds_pub_inputs>)
 set_tests_properties(daemon_dds_inputs PROPERTIES TIMEOUT 120)
+# The input latch's fault suite (tests/daemon/faults.tsv, one row per fault):
+# fault-injected copies of the demo's log replayed through the daemon, and
+# DDS faults in real time on loopback (domain 66) from dds_pub_inputs.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+foreach(p IN ITEMS can dds)
+  add_test(NAME daemon_faults_${p} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-fault-tests.sh
+    $<TARGET_FILE:brakecurved> $<TARGET_FILE:dds_pub_inputs> ${PROJECT_SOURCE_DIR} 66 ${p})
+  set_tests_properties(daemon_faults_${p} PROPERTIES TIMEOUT 300)
+endforeach()
 # `bcurve feed --replay`: the demo's log paced onto DDS into brakecurved, with
 # bcurve watch (domain 63); onto SocketCAN (skipped, exit 77, without AF_CAN).
 add_test(NAME feed_replay_dds COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-feed-replay-tests.sh

@@ -185,8 +185,8 @@ static bool sequence_ok(bc_latch *l, const bc_input_meta *m)
 }
 
 /* The transport's checks, common to every sample: CRC, a receive time that
- * does not step back, the source time's age and clock difference, the
- * sequence window. Returns 0 with the measurement time on the train's clock
+ * does not step back, the sequence window, the source time's age and clock
+ * difference. Returns 0 with the measurement time on the train's clock
  * in *t_ns, or 1 (counted). */
 static int transport_ok(bc_latch *l, const bc_input_meta *m, int64_t *t_ns, bc_reject_reason *ret)
 {
@@ -200,6 +200,10 @@ static int transport_ok(bc_latch *l, const bc_input_meta *m, int64_t *t_ns, bc_r
     }
     q->have_rx = true;
     q->last_rx_ns = m->rx_ns;
+    /* the sequence before the source time: a late sample sent in sequence
+     * takes its counter, so that the next one is not counted lost */
+    if (m->counter_bits > 0 && !sequence_ok(l, m))
+        return reject(l, m, BC_REJECT_COUNTER, ret);
     int64_t t = m->rx_ns;
     if (m->has_source_time) {
         /* in double: a sample dated 1970 must not overflow the difference */
@@ -211,8 +215,6 @@ static int transport_ok(bc_latch *l, const bc_input_meta *m, int64_t *t_ns, bc_r
         if (age_s > 0.0)
             t -= (int64_t)(age_s * 1e9);
     }
-    if (m->counter_bits > 0 && !sequence_ok(l, m))
-        return reject(l, m, BC_REJECT_COUNTER, ret);
     *t_ns = t;
     return 0;
 }
@@ -289,34 +291,43 @@ static double integrated_m(const bc_latch *l, int64_t t_ns)
     return l->dist_m + l->v_mps * (double)(t_ns - l->speed_ns) * 1e-9;
 }
 
-static void anchor_at(bc_latch *l, const bc_input_position *p, int64_t t_ns)
+static void anchor_add(bc_latch *l, const bc_input_position *p, int64_t t_ns)
 {
-    l->have_anchor = true;
+    int i = l->next_anchor;
+    l->anchor[i].x_m = p->front_m;
+    l->anchor[i].ci_m = fmax(p->over_m, p->under_m);
+    l->anchor[i].dist_m = integrated_m(l, t_ns);
+    l->next_anchor = (i + 1) % BC_LATCH_ANCHORS;
+    if (l->n_anchors < BC_LATCH_ANCHORS)
+        l->n_anchors++;
     l->anchor_ns = t_ns;
-    l->anchor_m = p->front_m;
-    l->anchor_ci_m = fmax(p->over_m, p->under_m);
-    l->anchor_dist_m = integrated_m(l, t_ns);
 }
 
-/* The position against the integrated speed since the anchor: the
+/* The position against the integrated speed since each reference: the
  * difference within both confidence intervals, the tolerance and the
  * speed sensor's relative accuracy of the distance run. Without a speed
- * yet (or at standstill after a violation) the position re-anchors. */
+ * yet (or at standstill after a violation) the references start again
+ * from this position. */
 static bool position_plausible(bc_latch *l, const bc_input_position *p, int64_t t_ns)
 {
     bool stopped = l->have_speed && l->v_mps <= l->cfg.standstill_mps;
-    if (!l->have_anchor || !l->have_speed || (l->implausible && stopped)) {
-        anchor_at(l, p, t_ns);
+    if (l->n_anchors == 0 || !l->have_speed || (l->implausible && stopped)) {
+        l->n_anchors = l->next_anchor = 0;
+        anchor_add(l, p, t_ns);
         return true;
     }
-    /* speeds are magnitudes: the distance run is the integral itself */
-    double moved = integrated_m(l, t_ns) - l->anchor_dist_m;
-    double allowed = fmax(p->over_m, p->under_m) + l->anchor_ci_m + l->cfg.tolerance_m +
-                     BC_LATCH_SPEED_REL_TOL * fabs(moved);
-    if (!(fabs(p->front_m - l->anchor_m - moved) <= allowed))
-        return false;
+    const double now_m = integrated_m(l, t_ns);
+    const double ci = fmax(p->over_m, p->under_m);
+    for (int i = 0; i < l->n_anchors; i++) {
+        /* speeds are magnitudes: the distance run is the integral itself */
+        double moved = now_m - l->anchor[i].dist_m;
+        double allowed =
+            ci + l->anchor[i].ci_m + l->cfg.tolerance_m + BC_LATCH_SPEED_REL_TOL * fabs(moved);
+        if (!(fabs(p->front_m - l->anchor[i].x_m - moved) <= allowed))
+            return false;
+    }
     if ((double)(t_ns - l->anchor_ns) * 1e-9 >= BC_LATCH_ANCHOR_S)
-        anchor_at(l, p, t_ns);
+        anchor_add(l, p, t_ns);
     return true;
 }
 

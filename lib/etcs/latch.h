@@ -215,13 +215,16 @@ typedef struct bc_latch_config {
 /* 500 ms, 200 ms, 3, 16, 3, 5 m, 5 m/s^2, 0.05 km/h. */
 void bc_latch_config_default(bc_latch_config *ret);
 
-/* Fixed rules (docs/daemon.md): the integrated-speed reference is renewed
- * every BC_LATCH_ANCHOR_S of plausible odometry; the integrated distance
- * may be off by BC_LATCH_SPEED_REL_TOL of itself (speed sensor accuracy);
- * a speed step may exceed max_accel by the speed resolution
+/* Fixed rules (docs/daemon.md): the position is checked against the
+ * integrated speed from each of BC_LATCH_ANCHORS reference positions, one
+ * taken every BC_LATCH_ANCHOR_S of plausible odometry (so the check spans
+ * up to 8 s, whatever moment a fault starts); the integrated distance may
+ * be off by BC_LATCH_SPEED_REL_TOL of itself (speed sensor accuracy); a
+ * speed step may exceed max_accel by the speed resolution
  * BC_LATCH_SPEED_STEP_MPS; the odometry-implausible state ends at
- * standstill after BC_LATCH_CLEAR_S of plausible samples. */
-#define BC_LATCH_ANCHOR_S 2.0
+ * standstill after BC_LATCH_CLEAR_S without a violation. */
+#define BC_LATCH_ANCHORS 8
+#define BC_LATCH_ANCHOR_S 1.0
 #define BC_LATCH_SPEED_REL_TOL 0.02
 #define BC_LATCH_SPEED_STEP_MPS 0.01
 #define BC_LATCH_CLEAR_S 1.0
@@ -252,10 +255,12 @@ typedef struct bc_latch {
     double v_mps, a_mps2;
     double front_m, over_m, under_m;
     double p_bp_kpa, p_bc_kpa;
-    /* odometry plausibility */
-    bool have_anchor;
+    /* odometry plausibility: reference positions, the newest at anchor_ns */
+    int n_anchors, next_anchor;
     int64_t anchor_ns;
-    double anchor_m, anchor_ci_m, anchor_dist_m;
+    struct {
+        double x_m, ci_m, dist_m; /* front, confidence, integrated distance there */
+    } anchor[BC_LATCH_ANCHORS];
     double dist_m;    /* integrated distance up to speed_ns (speeds are >= 0) */
     bool implausible; /* the safe reaction odometry_implausible holds */
     int64_t plausible_since_ns;
