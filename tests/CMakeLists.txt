@@ -17,7 +17,7 @@ foreach(t IN ITEMS
     test_pipe test_cylinder test_integrate test_train_file
     test_ref_ade19 test_ref_korail
     test_etcs_model test_conversion test_margins test_scenario test_curve test_limits
-    test_targets test_onboard test_supervise test_gamma_physics
+    test_targets test_onboard test_supervise test_gamma_physics test_latch
     test_daemon_config test_measured_csv test_candump test_dbc test_montecarlo
     test_montecarlo_sources test_montecarlo_check)
   bc_unit_test(${t})
@@ -29,8 +29,9 @@ if(BC_SANITIZE)
     ENVIRONMENT "CMOCKA_MESSAGE_OUTPUT=stdout;BC_MC_TEST_RUNS=300")
 endif()
 
-# test_onboard counts allocations of the steady cycle.
+# test_onboard counts allocations of the steady cycle, test_latch of the latch.
 target_link_options(test_onboard PRIVATE -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc)
+target_link_options(test_latch PRIVATE -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc)
 
 # The command-line contract (options, exit codes, outputs).
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run-cli-tests.sh

@@ -599,9 +599,14 @@ void bc_latch_cycle_inputs(bc_latch *l, int64_t now_ns, bc_onboard_inputs *ret)
     if (stale && !l->stale_prev && ret->have_odometry)
         l->stats[BC_INPUT_SPEED_POSITION].rejected[BC_REJECT_STALE]++;
     l->stale_prev = stale;
-    /* the odometry-implausible state ends at standstill after
-     * BC_LATCH_CLEAR_S without a violation */
-    if (l->implausible && l->have_speed && l->v_mps <= l->cfg.standstill_mps &&
+    /* the odometry-implausible state ends after BC_LATCH_CLEAR_S at
+     * standstill without a violation */
+    bool stopped = l->have_speed && l->v_mps <= l->cfg.standstill_mps;
+    if (stopped && !l->stopped)
+        l->stopped_since_ns = now_ns;
+    l->stopped = stopped;
+    if (l->implausible && stopped &&
+        (double)(now_ns - l->stopped_since_ns) * 1e-9 >= BC_LATCH_CLEAR_S &&
         (double)(now_ns - l->plausible_since_ns) * 1e-9 >= BC_LATCH_CLEAR_S)
         l->implausible = false;
     ret->odometry_implausible = l->implausible;

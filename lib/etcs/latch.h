@@ -221,8 +221,8 @@ void bc_latch_config_default(bc_latch_config *ret);
  * up to 8 s, whatever moment a fault starts); the integrated distance may
  * be off by BC_LATCH_SPEED_REL_TOL of itself (speed sensor accuracy); a
  * speed step may exceed max_accel by the speed resolution
- * BC_LATCH_SPEED_STEP_MPS; the odometry-implausible state ends at
- * standstill after BC_LATCH_CLEAR_S without a violation. */
+ * BC_LATCH_SPEED_STEP_MPS; the odometry-implausible state ends after
+ * BC_LATCH_CLEAR_S at standstill without a violation. */
 #define BC_LATCH_ANCHORS 8
 #define BC_LATCH_ANCHOR_S 1.0
 #define BC_LATCH_SPEED_REL_TOL 0.02
@@ -265,6 +265,8 @@ typedef struct bc_latch {
     bool implausible; /* the safe reaction odometry_implausible holds */
     int64_t plausible_since_ns;
     uint64_t implausible_events; /* violations (each also a rejected sample) */
+    bool stopped;                /* the latched speed is at standstill ... */
+    int64_t stopped_since_ns;    /* ... since this cycle */
     bool stale_prev;             /* the last cycle found the odometry stale */
 } bc_latch;
 
