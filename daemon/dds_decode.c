@@ -5,7 +5,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "dds.h"
+#include "ddsio/dds.h"
 
 void bc_dds_decode_meta(bc_input_source src, int64_t rx_ns, int64_t wall_ns, int64_t source_time_ns,
                         uint32_t counter, uint32_t superseded, bc_input_meta *ret)

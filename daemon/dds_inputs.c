@@ -13,7 +13,7 @@
 #include <string.h>
 
 #include "daemon.h"
-#include "dds.h"
+#include "ddsio/dds.h"
 #include "dds_decode.h"
 
 static brakecurve_SpeedPosition sp_sample;

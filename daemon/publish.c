@@ -19,9 +19,12 @@
 #include <string.h>
 
 #include "daemon.h"
-#include "dds.h"
+#include "ddsio/dds.h"
 
 #define BC_PUBLISH_RING 16
+
+/* Health copies the latch's counters by index: its enums are the IDL's
+ * value for value (checked in lib/ddsio/dds.c). */
 
 typedef struct slot {
     bc_dds_topic topic; /* BC_DDS_TOPICS: stop the writer */

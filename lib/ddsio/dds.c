@@ -1,5 +1,5 @@
 /* DDS entities and QoS of one train (docs/dds.md). */
-#include "dds.h"
+#include "ddsio/dds.h"
 
 #include <errno.h>
 #include <stddef.h>
@@ -159,6 +159,18 @@ void bc_dds_config_default(bc_dds_config *ret)
 const char *bc_dds_topic_name(bc_dds_topic t)
 {
     return topic_ok(t) ? topics[t].name : "?";
+}
+
+/* The names are the input latch's (etcs/latch.h), whose enums are the
+ * IDL's value for value (the asserts above). */
+const char *bc_dds_input_kind_name(int k)
+{
+    return bc_input_kind_name((bc_input_kind)k);
+}
+
+const char *bc_dds_reject_reason_name(int r)
+{
+    return bc_reject_reason_name((bc_reject_reason)r);
 }
 
 size_t bc_dds_sample_size(bc_dds_topic t)
