@@ -32,6 +32,13 @@ static void minimal_file_takes_the_documented_defaults(void **state)
     assert_string_equal(c.scenario_path, "/etc/brakecurve/s.json");
     assert_string_equal(c.train_file_path, "");
     assert_near(c.max_input_age_s, 0.5, 1e-12);
+    /* the input latch's defaults (docs/daemon.md) */
+    assert_near(c.max_clock_diff_s, 0.2, 1e-12);
+    assert_int_equal(c.sequence_window, 3);
+    assert_int_equal(c.dds_sequence_window, 16);
+    assert_int_equal(c.resync_frames, 3);
+    assert_near(c.odometry_tolerance_m, 5.0, 0.0);
+    assert_near(c.odometry_max_accel_mps2, 5.0, 0.0);
     assert_int_equal(c.can_port, BC_CAN_NONE);
     assert_true(c.dds_enabled);
     assert_int_equal(c.dds_domain, 0);
@@ -47,7 +54,11 @@ static void full_file_is_read_with_paths_resolved(void **state)
     assert_int_equal(parse("{\"format\": \"brakecurve-daemon/1\", \"train_id\": \"demo\","
                            " \"cycle_ms\": 50, \"scenario\": \"/abs/s.json\","
                            " \"train\": {\"file\": \"t.json\", \"confidence_level_pct\": 99.9},"
-                           " \"inputs\": {\"max_age_ms\": 300, \"can\": {\"port\": \"candump\","
+                           " \"inputs\": {\"max_age_ms\": 300, \"max_clock_diff_ms\": 50,"
+                           " \"sequence_window\": 2, \"dds_sequence_window\": 40,"
+                           " \"resync_frames\": 5,"
+                           " \"odometry\": {\"tolerance_m\": 8, \"max_accel_mps2\": 3.5},"
+                           " \"can\": {\"port\": \"candump\","
                            " \"log\": \"demo.candump\", \"dbc\": \"../can/brakecurve.dbc\"}},"
                            " \"dds\": {\"enabled\": false, \"domain\": 7},"
                            " \"realtime\": {\"mlock\": false, \"priority\": 40}}",
@@ -58,6 +69,12 @@ static void full_file_is_read_with_paths_resolved(void **state)
     assert_string_equal(c.train_file_path, "/etc/brakecurve/t.json");
     assert_near(c.confidence_level_pct, 99.9, 1e-12);
     assert_near(c.max_input_age_s, 0.3, 1e-12);
+    assert_near(c.max_clock_diff_s, 0.05, 1e-12);
+    assert_int_equal(c.sequence_window, 2);
+    assert_int_equal(c.dds_sequence_window, 40);
+    assert_int_equal(c.resync_frames, 5);
+    assert_near(c.odometry_tolerance_m, 8.0, 0.0);
+    assert_near(c.odometry_max_accel_mps2, 3.5, 0.0);
     assert_int_equal(c.can_port, BC_CAN_CANDUMP);
     assert_string_equal(c.can_log_path, "/etc/brakecurve/demo.candump");
     assert_string_equal(c.dbc_path, "/etc/brakecurve/../can/brakecurve.dbc");
@@ -97,6 +114,23 @@ static void errors_name_file_and_field(void **state)
         {"{\"format\": \"brakecurve-daemon/1\", \"train_id\": \"t\", \"scenario\": \"s\","
          " \"dds\": {\"domain\": -1}}",
          "dds.domain"},
+        /* 10 s of odometry age is no current odometry: at most 1 s */
+        {"{\"format\": \"brakecurve-daemon/1\", \"train_id\": \"t\", \"scenario\": \"s\","
+         " \"inputs\": {\"max_age_ms\": 10000}}",
+         "inputs.max_age_ms"},
+        /* a 4-bit counter cannot tell a step of 8 from a step back */
+        {"{\"format\": \"brakecurve-daemon/1\", \"train_id\": \"t\", \"scenario\": \"s\","
+         " \"inputs\": {\"sequence_window\": 8}}",
+         "inputs.sequence_window"},
+        {"{\"format\": \"brakecurve-daemon/1\", \"train_id\": \"t\", \"scenario\": \"s\","
+         " \"inputs\": {\"resync_frames\": 1}}",
+         "inputs.resync_frames"},
+        {"{\"format\": \"brakecurve-daemon/1\", \"train_id\": \"t\", \"scenario\": \"s\","
+         " \"inputs\": {\"odometry\": {\"max_accel_mps2\": 0.1}}}",
+         "inputs.odometry.max_accel_mps2"},
+        {"{\"format\": \"brakecurve-daemon/1\", \"train_id\": \"t\", \"scenario\": \"s\","
+         " \"inputs\": {\"odometry\": {\"tol\": 1}}}",
+         "tol"},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         bc_daemon_config c;

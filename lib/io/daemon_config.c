@@ -12,9 +12,14 @@
 static const char *const top_keys[] = {"format", "train_id", "cycle_ms", "scenario",
                                        "train",  "inputs",   "dds",      "realtime"};
 static const char *const train_keys[] = {"file", "confidence_level_pct"};
-static const char *const input_keys[] = {
-    "max_age_ms", "max_clock_diff_ms", "sequence_window", "resync_frames", "odometry", "can",
-    "dds"};
+static const char *const input_keys[] = {"max_age_ms",
+                                         "max_clock_diff_ms",
+                                         "sequence_window",
+                                         "dds_sequence_window",
+                                         "resync_frames",
+                                         "odometry",
+                                         "can",
+                                         "dds"};
 static const char *const odometry_keys[] = {"tolerance_m", "max_accel_mps2"};
 static const char *const can_keys[] = {"port", "interface", "log", "dbc"};
 static const char *const dds_keys[] = {"enabled", "domain"};
