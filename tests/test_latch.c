@@ -11,33 +11,11 @@
 
 #include <cmocka.h>
 
+#include "bc_alloc_count.h"
 #include "bc_assert.h"
 #include "etcs/latch.h"
 #include "physics/units.h"
 
-/* Allocation counter (-Wl,--wrap=malloc,... in tests/CMakeLists.txt). */
-void *__real_malloc(size_t n);
-void *__real_calloc(size_t n, size_t m);
-void *__real_realloc(void *p, size_t n);
-void *__wrap_malloc(size_t n);
-void *__wrap_calloc(size_t n, size_t m);
-void *__wrap_realloc(void *p, size_t n);
-static long allocations;
-void *__wrap_malloc(size_t n)
-{
-    allocations++;
-    return __real_malloc(n);
-}
-void *__wrap_calloc(size_t n, size_t m)
-{
-    allocations++;
-    return __real_calloc(n, m);
-}
-void *__wrap_realloc(void *p, size_t n)
-{
-    allocations++;
-    return __real_realloc(p, n);
-}
 
 #define MS INT64_C(1000000)
 #define EPOCH INT64_C(1700000000000000000) /* the train's wall clock at rx_ns 0 */

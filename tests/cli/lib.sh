@@ -17,6 +17,15 @@ expect_exit() {
   if [ "$rc" -eq "$code" ]; then ok "$name (exit $rc)"; else bad "$name: exit $rc, expected $code; stderr: $(cat "$TMP/err")"; fi
 }
 
+# bg_cleanup: for `trap bg_cleanup EXIT` in scripts that start daemons and
+# feeds in the background: kill the processes listed in the array pids and
+# remove $TMP.
+pids=()
+bg_cleanup() {
+  for p in "${pids[@]}"; do kill "$p" 2> /dev/null; done
+  rm -rf "$TMP"
+}
+
 # The closing line ctest and CI read, and the exit status.
 finish() {
   echo "$pass passed, $fail failed"

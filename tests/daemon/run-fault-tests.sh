@@ -48,13 +48,8 @@ FILTER="${6:-.}"
 DEMO="$SRC/sim-feeds/demo"
 HERE="$SRC/tests/daemon"
 TMP="$(mktemp -d)"
-pids=()
-cleanup() {
-  for p in "${pids[@]}"; do kill "$p" 2> /dev/null; done
-  rm -rf "$TMP"
-}
-trap cleanup EXIT
 . "$SRC/tests/cli/lib.sh"
+trap bg_cleanup EXIT
 dds_loopback bc-faults
 
 run_can() { # FAULT
