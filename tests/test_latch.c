@@ -16,7 +16,6 @@
 #include "etcs/latch.h"
 #include "physics/units.h"
 
-
 #define MS INT64_C(1000000)
 #define EPOCH INT64_C(1700000000000000000) /* the train's wall clock at rx_ns 0 */
 

@@ -21,7 +21,6 @@
 #include "io/scenario.h"
 #include "physics/units.h"
 
-
 static bc_onboard *load(void)
 {
     char err[512];
