@@ -23,9 +23,18 @@ static brakecurve_TrainData td_sample;
 static bc_input_ma ma_input;
 static bc_track ma_track;
 
+/* An MA the latch accepts; one that shortens the end of authority only if
+ * the train can still stop before it (SUBSET-026 3.8.6). */
 static void apply_movement_authority(bc_daemon *d, const bc_input_meta *m)
 {
-    if (bc_latch_movement_authority(&d->latch, m, &ma_input, &d->ob->sc.track, &ma_track, NULL))
+    bc_latch *l = &d->latch;
+    if (bc_latch_movement_authority(l, m, &ma_input, &d->ob->sc.track, &ma_track, NULL))
+        return;
+    bool can_stop = !bc_latch_ma_shortens(&d->ob->sc.track, &ma_track) || !l->have_speed ||
+                    !l->have_position ||
+                    bc_onboard_can_stop_before(d->ob, &ma_track, l->front_m, l->over_m, l->under_m,
+                                               l->v_mps, l->a_mps2) == 1;
+    if (bc_latch_movement_authority_done(l, m, &ma_input, can_stop, NULL))
         return;
     /* not reached for a track the latch accepted (an EOA/SvL or LOA target) */
     if (bc_onboard_set_track(d->ob, &ma_track) < 0)

@@ -32,6 +32,8 @@
  *                           "out_of_range" (not the configured file)
  *   ma-repeat-id            ma-eoa-2000 with the ma_id of the last MA sent: "counter"
  *   ma-eoa-behind           EoA 1800 m, SvL 1850 m (behind a train at 1850 m): "implausible"
+ *   ma-eoa-too-close        EoA 1870 m, SvL 1880 m: a shortening the train (30 km/h
+ *                           from 1850 m) cannot stop before (SUBSET-026 3.8.6): "implausible"
  * with --feed-s only (faults of the feed's current sample):
  *   sp-old-10s              source time 10 s ago: "delayed"
  *   sp-1970                 source time 1 ns after the epoch: "delayed"
@@ -127,6 +129,11 @@ static int make_case(const char *name, brakecurve_MovementAuthority *m, brakecur
         }
         if (strcmp(name, "ma-repeat-id") == 0)
             return BC_DDS_MOVEMENT_AUTHORITY;
+        if (strcmp(name, "ma-eoa-too-close") == 0) {
+            m->eoa_m = 1870.0;
+            m->svl_m = 1880.0;
+            return BC_DDS_MOVEMENT_AUTHORITY;
+        }
         if (strcmp(name, "ma-eoa-behind") == 0) {
             m->eoa_m = 1800.0;
             m->svl_m = 1850.0;

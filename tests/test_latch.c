@@ -425,7 +425,8 @@ static int ma(const bc_input_ma *m, bc_reject_reason *r)
     static bc_track cur, out;
     bc_input_meta meta = dds_meta(BC_SOURCE_DDS_MOVEMENT_AUTHORITY, 0, 0, 0);
     meta.counter_bits = 0;
-    return bc_latch_movement_authority(&L, &meta, m, &cur, &out, r);
+    int rc = bc_latch_movement_authority(&L, &meta, m, &cur, &out, r);
+    return rc ? rc : bc_latch_movement_authority_done(&L, &meta, m, true, r);
 }
 
 static void test_movement_authority_rules(void **state)
@@ -500,6 +501,13 @@ static void test_movement_authority_builds_the_track(void **state)
     bc_input_meta meta = dds_meta(BC_SOURCE_DDS_MOVEMENT_AUTHORITY, 0, 0, 0);
     meta.counter_bits = 0;
     assert_int_equal(bc_latch_movement_authority(&L, &meta, &m, &cur, &out, NULL), 0);
+    assert_int_equal(L.stats[BC_INPUT_MOVEMENT_AUTHORITY].accepted, 0); /* not yet applied */
+    assert_false(bc_latch_ma_shortens(&cur, &out)); /* LOA 1500 m beyond the old end 0 m */
+    assert_true(bc_latch_ma_shortens(&out, &cur));
+    /* the caller found that the train cannot stop before it: kept out */
+    assert_int_equal(bc_latch_movement_authority_done(&L, &meta, &m, false, NULL), 1);
+    assert_int_equal(L.stats[BC_INPUT_MOVEMENT_AUTHORITY].rejected[BC_REJECT_IMPLAUSIBLE], 1);
+    assert_false(L.have_ma_id);
     assert_int_equal(out.target.kind, BC_TARGET_LOA);
     assert_near(out.target.location_m, 1500.0, 0.0);
     assert_int_equal(out.level, 2);

@@ -561,12 +561,43 @@ static void train_trip_lasts_until_standstill_and_acknowledgement(void **state)
     free(ob);
 }
 
+/* SUBSET-026 3.8.6 co-operative shortening: a shortened end of authority is
+ * acceptable while the front is short of its EBI at the current speed. The
+ * boundary is the library's own EBI (bc_target_limits of the new target):
+ * found by bisection to 1 m, then checked on both sides, and it must lie
+ * between the EoA itself and the distance the train runs in 60 s. */
+static void shortened_ma_is_acceptable_only_before_its_ebi(void **state)
+{
+    (void)state;
+    bc_onboard *ob = load();
+    const double v = bc_kmh_to_mps(80.0);
+    bc_track t = ob->sc.track;
+    t.target = (bc_target){BC_TARGET_EOA_SVL, 3000.0, 3050.0, 3000.0, 0.0};
+    assert_int_equal(bc_onboard_can_stop_before(ob, &t, 0.0, 1.0, 1.0, v, 0.0), 1);
+    assert_int_equal(bc_onboard_can_stop_before(ob, &t, 2999.0, 1.0, 1.0, v, 0.0), 0);
+    double lo = 0.0, hi = 2999.0;
+    while (hi - lo > 1.0) {
+        double mid = 0.5 * (lo + hi);
+        if (bc_onboard_can_stop_before(ob, &t, mid, 1.0, 1.0, v, 0.0) == 1)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    assert_true(3000.0 - hi > 0.0 && 3000.0 - hi < 60.0 * v);
+    assert_int_equal(bc_onboard_can_stop_before(ob, &t, lo, 1.0, 1.0, v, 0.0), 1);
+    assert_int_equal(bc_onboard_can_stop_before(ob, &t, hi + 1.0, 1.0, 1.0, v, 0.0), 0);
+    /* slower, the same front can stop */
+    assert_int_equal(bc_onboard_can_stop_before(ob, &t, hi + 1.0, 1.0, 1.0, v / 2.0, 0.0), 1);
+    free(ob);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(constant_speed_approach_passes_each_limit_where_the_era_tool_puts_it),
         cmocka_unit_test(stale_or_invalid_odometry_commands_the_emergency_brake),
         cmocka_unit_test(steady_cycle_allocates_nothing),
+        cmocka_unit_test(shortened_ma_is_acceptable_only_before_its_ebi),
         cmocka_unit_test(cycles_are_deterministic),
         cmocka_unit_test(new_train_data_apply_at_the_next_cycle_as_if_started_with_them),
         cmocka_unit_test(cycles_applying_train_data_allocate_nothing),

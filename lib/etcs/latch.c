@@ -509,6 +509,26 @@ int bc_latch_movement_authority(bc_latch *l, const bc_input_meta *m, const bc_in
     double end_m = tg->kind == BC_TARGET_EOA_SVL ? tg->eoa_m : tg->location_m;
     if (l->have_position && !(end_m > l->front_m + l->over_m))
         return reject(l, m, BC_REJECT_IMPLAUSIBLE, ret_reason);
+    return 0;
+}
+
+static double end_of_authority(const bc_target *t)
+{
+    return t->kind == BC_TARGET_EOA_SVL ? t->eoa_m : t->location_m;
+}
+
+bool bc_latch_ma_shortens(const bc_track *current, const bc_track *next)
+{
+    return end_of_authority(&next->target) < end_of_authority(&current->target);
+}
+
+int bc_latch_movement_authority_done(bc_latch *l, const bc_input_meta *m, const bc_input_ma *ma,
+                                     bool can_stop, bc_reject_reason *ret_reason)
+{
+    if (!l || !m || !ma)
+        return -EINVAL;
+    if (!can_stop)
+        return reject(l, m, BC_REJECT_IMPLAUSIBLE, ret_reason);
     l->have_ma_id = true;
     l->ma_id = ma->ma_id;
     bc_latch_accept(l, BC_INPUT_MOVEMENT_AUTHORITY, m->rx_ns);

@@ -289,16 +289,26 @@ void bc_latch_reject(bc_latch *l, bc_input_kind kind, bc_reject_reason r);
 /* A frame or sample of a kind handed in and taken whole (CAN frames). */
 void bc_latch_accept(bc_latch *l, bc_input_kind kind, int64_t now_ns);
 
-/* A movement authority: checked (counts, NaN, enumerations, locations,
- * increasing profiles and targets, level, SvL not before EoA, release),
- * then its ma_id must exceed the last accepted one (wrapping), then its
- * end of authority must lie beyond the max safe front of the latched
- * odometry (an end under or behind the train is rejected: implausible).
- * On acceptance *ret_track is the current track with the MA's profiles,
- * target, release and level. */
+/* A movement authority, in two steps. bc_latch_movement_authority checks
+ * it (counts, NaN, enumerations, locations, increasing profiles and
+ * targets, level, SvL not before EoA, release), then its ma_id must exceed
+ * the last accepted one (wrapping), then its end of authority must lie
+ * beyond the max safe front of the latched odometry (an end under or
+ * behind the train is rejected: implausible); a rejection is counted and
+ * 1 returned. On 0 *ret_track is the current track with the MA's
+ * profiles, target, release and level, and the caller answers the
+ * co-operative shortening rule (SUBSET-026 3.8.6): an MA that shortens
+ * the end of authority (bc_latch_ma_shortens) may be applied only if the
+ * train can still stop before it without the emergency brake
+ * (bc_onboard_can_stop_before); bc_latch_movement_authority_done counts
+ * the MA accepted (and takes its ma_id) when can_stop, else rejected
+ * implausible: the current MA is kept. */
 int bc_latch_movement_authority(bc_latch *l, const bc_input_meta *m, const bc_input_ma *ma,
                                 const bc_track *current, bc_track *ret_track,
                                 bc_reject_reason *ret_reason);
+bool bc_latch_ma_shortens(const bc_track *current, const bc_track *next);
+int bc_latch_movement_authority_done(bc_latch *l, const bc_input_meta *m, const bc_input_ma *ma,
+                                     bool can_stop, bc_reject_reason *ret_reason);
 
 /* Train data field plausibility (NaN, enumerations, ranges, an increasing
  * version). Returns 0 when the sample may be applied: the caller then

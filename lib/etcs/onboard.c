@@ -134,6 +134,32 @@ int bc_onboard_set_track(bc_onboard *ob, const bc_track *track)
     return 0;
 }
 
+int bc_onboard_can_stop_before(bc_onboard *ob, const bc_track *t, double front_m, double over_m,
+                               double under_m, double v_mps, double a_mps2)
+{
+    if (!ob || !t || t->target.kind == BC_TARGET_MRSP)
+        return -EINVAL;
+    bc_track saved = ob->sc.track;
+    ob->sc.track = *t;
+    ob->sc.state.front_m = front_m;
+    ob->sc.state.v_mps = v_mps;
+    ob->sc.state.a_mps2 = a_mps2;
+    ob->sc.options.over_m = over_m;
+    ob->sc.options.under_m = under_m;
+    double v_top =
+        fmax(v_mps, ob->sc.train.max_speed_mps + bc_dv_ebi_mps(ob->sc.train.max_speed_mps));
+    int rc = bc_target_limits_rebuild(&ob->work, &ob->sc, &t->target, 1, v_top, fmax(a_mps2, 0.0));
+    double ebi_star = ob->work.row[0].ebi_star_m;
+    ob->sc.track = saved;
+    ob->curves_dirty = true; /* the work area holds the trial: the next cycle rebuilds */
+    if (rc < 0)
+        return 0;
+    /* the SvL/LOA EBI is supervised against the max safe front; the rows
+     * carry the over of the estimated front (limit_locations) */
+    double r = t->target.kind == BC_TARGET_EOA_SVL ? t->target.eoa_m : t->target.location_m;
+    return !isfinite(ebi_star) || front_m < r - ebi_star ? 1 : 0;
+}
+
 int bc_onboard_set_train(bc_onboard *ob, const bc_etcs_train *train)
 {
     if (!ob || !train)

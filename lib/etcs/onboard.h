@@ -121,6 +121,17 @@ int bc_onboard_init(bc_onboard *ob, const bc_scenario *sc, const bc_onboard_conf
  * authority and the MRSP profile are unchanged. */
 int bc_onboard_set_track(bc_onboard *ob, const bc_track *track);
 
+/* SUBSET-026 3.8.6, co-operative shortening of the MA: whether the train
+ * (estimated front, confidence interval, speed, acceleration) can still
+ * stop before the end of authority of track *t without the emergency
+ * brake, i.e. its front is not at or beyond the new target's EBI location
+ * at this speed (the SvL's EBI for an EoA/SvL, the LOA's otherwise). The
+ * new target's curves are built in the cycle's work area, which the next
+ * cycle rebuilds. Returns 1 (it can stop), 0 (it cannot, or the curves
+ * cannot be built: keep the current MA) or -EINVAL. */
+int bc_onboard_can_stop_before(bc_onboard *ob, const bc_track *t, double front_m, double over_m,
+                               double under_m, double v_mps, double a_mps2);
+
 /* New train data (docs/daemon.md, "Train data"): the braking description,
  * length and maximum speed of *train replace the current train from the
  * next cycle on; the national values, the track and the supervision's

@@ -13,6 +13,7 @@
  * an accepted movement authority is a usable track; the cycle inputs are
  * defined. */
 #include <math.h>
+#include <stdbool.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -124,7 +125,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                 bc_latch_reject(&l, kind, BC_REJECT_OUT_OF_RANGE);
             } else if (bc_latch_movement_authority(&l, &m, &ma, &cur, &out, NULL) == 0) {
                 check_track(&out);
-                cur = out;
+                bool can_stop = (data[at - 1] & 1) != 0; /* the caller's verdict */
+                if (bc_latch_movement_authority_done(&l, &m, &ma, can_stop, NULL) == 0)
+                    cur = out;
             }
         } else {
             kind = BC_INPUT_TRAIN_DATA;
