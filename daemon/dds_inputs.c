@@ -14,7 +14,7 @@
 
 #include "daemon.h"
 #include "ddsio/dds.h"
-#include "dds_decode.h"
+#include "ddsio/decode.h"
 
 static brakecurve_SpeedPosition sp_sample;
 static brakecurve_BrakePipe bp_sample;

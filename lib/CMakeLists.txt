@@ -141,6 +141,7 @@ target_link_libraries(bc_diagnose PUBLIC bc_io bc_physics bc_stats m)
 # the IDL's enums. dds.c checks that the IDL enums mirror the library's.
 add_library(bc_dds STATIC
   ddsio/dds.c
+  ddsio/decode.c
 )
 target_include_directories(bc_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(bc_dds PUBLIC bc_idl_types PRIVATE bc_etcs)
+target_link_libraries(bc_dds PUBLIC bc_idl_types bc_etcs)

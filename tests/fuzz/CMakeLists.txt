@@ -32,6 +32,4 @@ bc_fuzz_target(fuzz_sweep_profile -create_missing_dirs=1 ${CMAKE_CURRENT_BINARY_
 target_link_libraries(fuzz_sweep_profile PRIVATE bc_sweep)
 # DDS input samples through the daemon's decoders and the input latch.
 bc_fuzz_target(fuzz_dds_inputs -create_missing_dirs=1 ${CMAKE_CURRENT_BINARY_DIR}/corpus_dds_inputs)
-target_sources(fuzz_dds_inputs PRIVATE ${PROJECT_SOURCE_DIR}/daemon/dds_decode.c)
-target_include_directories(fuzz_dds_inputs PRIVATE ${PROJECT_SOURCE_DIR}/daemon)
 target_link_libraries(fuzz_dds_inputs PRIVATE bc_dds)

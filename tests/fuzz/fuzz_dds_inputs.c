@@ -1,5 +1,5 @@
 /* libFuzzer target for the DDS input samples through the validation: the
- * daemon's decoders (daemon/dds_decode.c) and the input latch
+ * daemon's decoders (lib/ddsio/decode.c) and the input latch
  * (lib/etcs/latch.c), as daemon/dds_inputs.c chains them.
  *
  * The input is a sequence of records: one byte picks the topic
@@ -18,7 +18,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "dds_decode.h"
+#include "ddsio/decode.h"
 #include "ddsio/dds.h"
 #include "etcs/latch.h"
 

@@ -1,5 +1,5 @@
-/* DDS input samples as the latch's decoded samples (dds_decode.h). */
-#include "dds_decode.h"
+/* DDS input samples as the latch's decoded samples (ddsio/decode.h). */
+#include "ddsio/decode.h"
 
 #include <errno.h>
 #include <math.h>

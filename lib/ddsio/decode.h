@@ -1,9 +1,9 @@
 /* DDS input samples as the input latch's decoded samples (etcs/latch.h):
  * field copies with the quality and the enumerations passed on raw, so
  * that the latch judges every value and counts an invalid one. Pure, no
- * allocation; used by daemon/dds_inputs.c and tests/fuzz. */
-#ifndef BC_DAEMON_DDS_DECODE_H
-#define BC_DAEMON_DDS_DECODE_H
+ * allocation; used by daemon/dds_inputs.c and tests/fuzz/fuzz_dds_inputs.c. */
+#ifndef BC_DDSIO_DECODE_H
+#define BC_DDSIO_DECODE_H
 
 #include <stdint.h>
 
