@@ -71,7 +71,7 @@ run_dds() { # CASES
   local cases="$1"
   [ "$cases" = "-" ] && cases=""
   rm -f "$TMP/rec.jsonl"
-  "$D" --config "$TMP/dds.conf" --record "$TMP/rec.jsonl" --cycles 40 > /dev/null 2> "$TMP/d.err" &
+  "$D" --config "$TMP/dds.conf" --record "$TMP/rec.jsonl" > /dev/null 2> "$TMP/d.err" &
   local d_pid=$!
   pids+=($d_pid)
   for _ in $(seq 300); do [ -s "$TMP/rec.jsonl" ] && break; sleep 0.1; done
@@ -79,6 +79,10 @@ run_dds() { # CASES
   "$PUB" --domain "$DOMAIN" --train-id demo --feed-s 2.5 --inject-at-s 1.0 $cases > "$TMP/pub.out" 2> "$TMP/pub.err"
   local prc=$?
   grep '=' "$TMP/pub.out" > "$TMP/vars"
+  # the daemon takes what is still in its readers, then stops (SIGINT: the
+  # record closes with Health)
+  sleep 0.5
+  kill -INT "$d_pid" 2> /dev/null
   wait "$d_pid"
   local drc=$?
   [ "$prc" -eq 0 ] && [ "$drc" -eq 0 ] || { echo "publisher $prc: $(cat "$TMP/pub.err"); daemon $drc: $(cat "$TMP/d.err")"; return 1; }
