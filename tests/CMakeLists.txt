@@ -20,7 +20,7 @@ foreach(t IN ITEMS
     test_targets test_onboard test_supervise test_gamma_physics test_gamma_train_model
     test_latch
     test_daemon_config test_measured_csv test_timeline test_candump test_dbc test_montecarlo
-    test_montecarlo_sources test_montecarlo_check)
+    test_montecarlo_sources test_montecarlo_check test_sort)
   bc_unit_test(${t})
 endforeach()
 # The KORAIL campaign check samples every source (a stop plan per stop):
@@ -30,9 +30,11 @@ if(BC_SANITIZE)
     ENVIRONMENT "CMOCKA_MESSAGE_OUTPUT=stdout;BC_MC_TEST_RUNS=300")
 endif()
 
-# test_onboard counts allocations of the steady cycle, test_latch of the latch.
+# test_onboard counts allocations of the steady cycle, test_latch of the
+# latch, test_sort those of bc_sort.
 target_link_options(test_onboard PRIVATE -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc)
 target_link_options(test_latch PRIVATE -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc)
+target_link_options(test_sort PRIVATE -Wl,--wrap=malloc)
 
 # The command-line contract (options, exit codes, outputs).
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run-cli-tests.sh
@@ -128,13 +130,20 @@ target_link_libraries(dds_pub_inputs PRIVATE bc_dds)
 add_test(NAME daemon_dds_inputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-dds-input-tests.sh
   $<TARGET_FILE:brakecurved> $<TARGET_FILE:bcurve> ${PROJECT_SOURCE_DIR} 62 $<TARGET_FILE:dds_pub_inputs>)
 set_tests_properties(daemon_dds_inputs PROPERTIES TIMEOUT 120)
+# DDS Security (docs/security.md) with the test PKI of scripts/make-test-pki
+# (domain 66): intruders change nothing, the trackside identity does, fake
+# limits reach no display, bad documents stop the start.
+add_test(NAME daemon_dds_security COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-dds-security-tests.sh
+  $<TARGET_FILE:brakecurved> $<TARGET_FILE:bcurve> ${PROJECT_SOURCE_DIR} 66
+  $<TARGET_FILE:dds_pub_inputs> $<TARGET_FILE:dds_pub_limits>)
+set_tests_properties(daemon_dds_security PROPERTIES TIMEOUT 240)
 # The input latch's fault suite (tests/daemon/faults.tsv, one row per fault):
 # fault-injected copies of the demo's log replayed through the daemon, and
-# DDS faults in real time on loopback (domain 66) from dds_pub_inputs.
+# DDS faults in real time on loopback (domain 68) from dds_pub_inputs.
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
 foreach(p IN ITEMS can dds)
   add_test(NAME daemon_faults_${p} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-fault-tests.sh
-    $<TARGET_FILE:brakecurved> $<TARGET_FILE:dds_pub_inputs> ${PROJECT_SOURCE_DIR} 66 ${p})
+    $<TARGET_FILE:brakecurved> $<TARGET_FILE:dds_pub_inputs> ${PROJECT_SOURCE_DIR} 68 ${p})
   set_tests_properties(daemon_faults_${p} PROPERTIES TIMEOUT 300)
 endforeach()
 # `bcurve feed --replay`: the demo's log paced onto DDS into brakecurved, with
@@ -188,5 +197,12 @@ if(BC_SANITIZE)
 endif()
 add_test(NAME daemon_alloc COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-alloc-tests.sh
   $<TARGET_FILE:brakecurved> $<TARGET_FILE:bcurve> $<TARGET_FILE:alloc_count> ${PROJECT_SOURCE_DIR} 64
-  ${BC_ALLOC_SANITIZED})
+  $<TARGET_FILE:dds_pub_inputs> ${BC_ALLOC_SANITIZED})
 set_tests_properties(daemon_alloc PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+# Floods of other trains' TrainData and odometry (domain 67): the daemon's
+# memory stays flat and its own train's feed applied (docs/dds.md, "Resource
+# limits"); skipped in sanitizer builds like daemon_alloc.
+add_test(NAME daemon_dds_flood COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-dds-flood-tests.sh
+  $<TARGET_FILE:brakecurved> $<TARGET_FILE:bcurve> ${PROJECT_SOURCE_DIR} 67
+  $<TARGET_FILE:dds_pub_inputs> ${BC_ALLOC_SANITIZED})
+set_tests_properties(daemon_dds_flood PROPERTIES TIMEOUT 240 SKIP_RETURN_CODE 77)
