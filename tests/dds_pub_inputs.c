@@ -473,6 +473,9 @@ int main(int argc, char **argv)
         fflush(stdout);
     }
     if (feed_s > 0.0) {
+        /* the writer sees the reader before the reader has the writer: let
+         * discovery settle, so that the feed's first sample is not lost */
+        dds_sleepfor(DDS_MSECS(500));
         if (run_feed(&p, feed_s, inject_at_s, argv + first_case, argc - first_case) < 0)
             goto out;
     } else {

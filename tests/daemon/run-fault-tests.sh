@@ -76,7 +76,7 @@ run_dds() { # CASES
   pids+=($d_pid)
   for _ in $(seq 300); do [ -s "$TMP/rec.jsonl" ] && break; sleep 0.1; done
   # shellcheck disable=SC2086
-  "$PUB" --domain "$DOMAIN" --train-id demo --feed-s 2.5 --inject-at-s 1.0 $cases > "$TMP/pub.out" 2> "$TMP/pub.err"
+  "$PUB" --domain "$DOMAIN" --train-id demo --feed-s 2.5 --inject-at-s 1.0 --linger-s 0.3 $cases > "$TMP/pub.out" 2> "$TMP/pub.err"
   local prc=$?
   grep '=' "$TMP/pub.out" > "$TMP/vars"
   # the daemon takes what is still in its readers, then stops (SIGINT: the
