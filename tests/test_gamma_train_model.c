@@ -1,5 +1,5 @@
 /* A train file's gamma model in place of an ETCS train's braking
- * description (lib/gamma/train_model.h): the one composition `bcurve curves
+ * description (lib/montecarlo/train_model.h): the one composition `bcurve curves
  * --train` and brakecurved's train.file use, and the checks of both. Train
  * sim-feeds/trains/korail-7600-20flat.json, ETCS train of
  * tests/data/etcs/gamma-frinp.json (freight_P, 180 km/h, M_NVEBCL
