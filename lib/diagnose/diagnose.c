@@ -19,6 +19,8 @@ void bc_dg_options_default(bc_dg_options *ret)
     ret->dt_s = 0.01;
     ret->max_named = BC_DG_MAX_NAMED;
     ret->leave_one_out = 1;
+    ret->progress = NULL;
+    ret->progress_ctx = NULL;
 }
 
 const char *bc_dg_verdict_name(bc_dg_verdict v)
@@ -429,9 +431,23 @@ static int by_bic(const void *a, const void *b)
     return (x->bic > y->bic) - (x->bic < y->bic);
 }
 
-/* One round: every effect not yet named on top of the current model. */
+/* The most fits a diagnosis can make: the base and one per effect and round. */
+static long long fits_total(const bc_dg_options *opt)
+{
+    return 1 + (long long)opt->max_named * BC_DG_N_EFFECTS;
+}
+
+static void report(const bc_dg_options *opt, long long done)
+{
+    if (opt->progress)
+        opt->progress(opt->progress_ctx, done, fits_total(opt));
+}
+
+/* One round: every effect not yet named on top of the current model;
+ * *n_fits counts the fits made. */
 static int run_round(bc__dg_ctx *c, const bc_dg_options *opt, const int *all, bc_dg_result *res,
-                     bc__dg_model *cur, bc_dg_fit *cur_fit, int round, int *ret_done)
+                     bc__dg_model *cur, bc_dg_fit *cur_fit, int round, int *ret_done,
+                     long long *n_fits)
 {
     bc_dg_fit fits[BC_DG_N_EFFECTS];
     int first = res->n_candidates;
@@ -443,6 +459,7 @@ static int run_round(bc__dg_ctx *c, const bc_dg_options *opt, const int *all, bc
             continue;
         bc_lm_result lm;
         int rc = fit_candidate(c, cur, cur_fit, e, all, &fits[e], &lm);
+        report(opt, ++*n_fits);
         if (rc == -ETIME || rc == -EDOM) {
             /* the candidate leads the model where a run cannot be simulated
              * (no stop within the simulator's time limit, a friction bound
@@ -516,13 +533,17 @@ int bc_dg_diagnose(const bc_train *t, const bc_dg_run *runs, int n_runs, const b
     theta[BC__DG_P_MASS] = theta[BC__DG_P_DAVIS] = 1.0;
     bc_lm_result lm;
     rc = bc__dg_fit(&c, theta, OUTER_FITS, &ret->base, &lm);
+    long long fits = 1;
+    report(opt, fits);
     bc_dg_fit cur_fit = ret->base;
     for (int round = 0; rc == 0 && round < opt->max_named; round++) {
         int done = 0;
-        rc = run_round(&c, opt, all, ret, &cur, &cur_fit, round, &done);
+        rc = run_round(&c, opt, all, ret, &cur, &cur_fit, round, &done, &fits);
         if (done)
             break;
     }
+    if (rc == 0)
+        report(opt, fits_total(opt));
     if (rc == 0) {
         ret->final = cur_fit;
         rc = localise(&c, ret, all);

@@ -69,6 +69,12 @@ typedef struct bc_dg_options {
     double dt_s;       /* simulation step, 1e-3 .. 0.05 (default 0.01) */
     int max_named;     /* 0 .. BC_DG_MAX_NAMED (default 3) */
     int leave_one_out; /* confirm by leave-one-run-out (default 1) */
+    /* Progress: done of total model fits (the base fit, then one per
+     * candidate effect and round; total is the most there can be, reported
+     * as done at the end). Called from the calling thread; NULL (default):
+     * none. */
+    void (*progress)(void *ctx, long long done, long long total);
+    void *progress_ctx;
 } bc_dg_options;
 
 void bc_dg_options_default(bc_dg_options *ret);

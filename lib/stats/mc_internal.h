@@ -80,4 +80,9 @@ void bc__mc_draw_stop(const bc__mc_sampler *s, const bc__mc_tilt *tilt, uint64_t
 int bc__mc_simulate(const bc__mc_sampler *s, const bc__mc_tilt *tilt, uint64_t seed, long n,
                     double *d, double *lw, double *x);
 
+/* bc__mc_simulate, and stops (if not NULL) each stop's record
+ * (montecarlo.h bc_mc_stop). Reports progress through s->p.progress. */
+int bc__mc_simulate_stops(const bc__mc_sampler *s, const bc__mc_tilt *tilt, uint64_t seed, long n,
+                          double *d, double *lw, double *x, bc_mc_stop *stops);
+
 #endif

@@ -4,8 +4,10 @@
 #include <errno.h>
 #include <math.h>
 #include <pthread.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "stats/mc_internal.h"
 #include "stats/rng.h"
@@ -245,8 +247,32 @@ typedef struct job {
     uint64_t seed;
     long lo, hi;
     double *d, *lw, *x;
+    bc_mc_stop *stops;
+    atomic_long *done;    /* stops finished by all ranges */
+    atomic_int *finished; /* ranges finished */
     int rc;
 } job;
+
+/* The record of stop i from its variates x (montecarlo.h bc_mc_stop). */
+static void stop_record(const bc__mc_sampler *s, uint64_t seed, long i, const double *x,
+                        const bc_stop_result *res, bc_mc_stop *out)
+{
+    const bc_mc_params *p = &s->p;
+    out->run = i;
+    out->stream_seed = bc_mc_stream_seed(seed, i);
+    out->distance_m = res->stop_distance_m;
+    out->time_s = res->stop_time_s;
+    out->friction_z0 = x[BC__MC_Z0];
+    for (int k = 0; k < BC_MC_SOURCES; k++) {
+        const double cv = p->source[k].cv;
+        double e = x[BC__MC_SC + k];
+        if (per_vehicle(p, k)) {
+            const double rho = p->source[k].correlation;
+            e = sqrt(rho) * e + sqrt(1.0 - rho) * x[BC__MC_SV + k];
+        }
+        out->factor[k] = cv > 0.0 ? lognormal_factor(cv, e) : 1.0;
+    }
+}
 
 /* Stops lo..hi-1 on a private copy of the train (and plan when the draws
  * share one). The first error ends the range. */
@@ -279,15 +305,32 @@ static void *run_range(void *arg)
             j->lw[i] = lw;
         if (j->x)
             memcpy(j->x + (size_t)i * BC__MC_NVAR, x, sizeof x);
+        if (j->stops)
+            stop_record(s, j->seed, i, x, &res, &j->stops[i]);
+        atomic_fetch_add_explicit(j->done, 1, memory_order_relaxed);
     }
     bc_stop_plan_destroy(plan);
     free(work);
+    atomic_fetch_add_explicit(j->finished, 1, memory_order_release);
     return NULL;
 }
 
 int bc__mc_simulate(const bc__mc_sampler *s, const bc__mc_tilt *tilt, uint64_t seed, long n,
                     double *d, double *lw, double *x)
 {
+    return bc__mc_simulate_stops(s, tilt, seed, n, d, lw, x, NULL);
+}
+
+/* With a progress callback the calling thread reports while the ranges run
+ * on threads of their own; without, it takes the last range itself. */
+int bc__mc_simulate_stops(const bc__mc_sampler *s, const bc__mc_tilt *tilt, uint64_t seed, long n,
+                          double *d, double *lw, double *x, bc_mc_stop *stops)
+{
+    atomic_long done;
+    atomic_int finished;
+    atomic_init(&done, 0);
+    atomic_init(&finished, 0);
+    const bc_mc_progress_fn progress = s->p.progress;
     const int nt = s->p.n_threads < n ? s->p.n_threads : (int)n;
     job *jobs = calloc((size_t)nt, sizeof *jobs);
     pthread_t *tid = calloc((size_t)nt, sizeof *tid);
@@ -303,12 +346,22 @@ int bc__mc_simulate(const bc__mc_sampler *s, const bc__mc_tilt *tilt, uint64_t s
         j->d = d;
         j->lw = lw;
         j->x = x;
-        if (k == nt - 1) {
+        j->stops = stops;
+        j->done = &done;
+        j->finished = &finished;
+        if (k == nt - 1 && !progress) {
             run_range(j); /* the calling thread takes the last range */
         } else if (pthread_create(&tid[k], NULL, run_range, j) != 0) {
             rc = -EAGAIN;
         } else {
             started++;
+        }
+    }
+    if (progress) {
+        const struct timespec tick = {0, 100000000L};
+        while (atomic_load_explicit(&finished, memory_order_acquire) < started) {
+            nanosleep(&tick, NULL);
+            progress(s->p.progress_ctx, atomic_load_explicit(&done, memory_order_relaxed), n);
         }
     }
     for (int k = 0; k < started; k++)

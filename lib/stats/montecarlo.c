@@ -120,6 +120,12 @@ static void summarise(const double *d, double *sorted, long n, bc_mc_result *out
 
 int bc_mc_run(const bc_train *t, const bc_mc_params *p, double *ret_d_m, bc_mc_result *ret)
 {
+    return bc_mc_run_stops(t, p, NULL, ret_d_m, ret);
+}
+
+int bc_mc_run_stops(const bc_train *t, const bc_mc_params *p, bc_mc_stop *ret_stops,
+                    double *ret_d_m, bc_mc_result *ret)
+{
     if (!t || !ret || bc__mc_params_check(p) < 0)
         return -EINVAL;
     bc__mc_sampler smp;
@@ -129,7 +135,8 @@ int bc_mc_run(const bc_train *t, const bc_mc_params *p, double *ret_d_m, bc_mc_r
     const long n = p->n_runs;
     double *d = malloc((size_t)n * sizeof *d);
     double *sorted = malloc((size_t)n * sizeof *sorted);
-    rc = d && sorted ? bc__mc_simulate(&smp, NULL, p->seed, n, d, NULL, NULL) : -ENOMEM;
+    rc = d && sorted ? bc__mc_simulate_stops(&smp, NULL, p->seed, n, d, NULL, NULL, ret_stops)
+                     : -ENOMEM;
     if (rc == 0) {
         bc_mc_result out;
         memset(&out, 0, sizeof out);

@@ -73,6 +73,12 @@ typedef struct bc_mc_source {
 /* "delay", "buildup", "pressure", "adhesion", "pipe"; NULL outside. */
 const char *bc_mc_source_name(bc_mc_source_kind s);
 
+/* Progress of a long run: done of total stops (the stops of one sample:
+ * each cross-entropy stage and the final sample of a check are one each).
+ * Called from the calling thread only, about every 0.1 s, never
+ * concurrently; NULL: none. */
+typedef void (*bc_mc_progress_fn)(void *ctx, long long done, long long total);
+
 typedef struct bc_mc_params {
     bc_brake_mode mode; /* emergency or full service (demand 1) */
     double v0_mps;      /* 0 < v0 <= 500 km/h */
@@ -83,6 +89,8 @@ typedef struct bc_mc_params {
     double dt_s;        /* 1e-4 .. 0.1 */
     int friction;       /* 1: draw the shoe friction (default), 0: mean friction */
     bc_mc_source source[BC_MC_SOURCES];
+    bc_mc_progress_fn progress; /* NULL (default): no reports */
+    void *progress_ctx;
 } bc_mc_params;
 
 /* Defaults: emergency, v0 = 0 (caller sets it), 1000 runs, seed 1, one
@@ -118,6 +126,24 @@ typedef struct bc_mc_result {
  * intervals), -ENOMEM, -EAGAIN (no thread), or the error of the lowest
  * failing stop (e.g. -ETIME). ret and ret_d_m untouched on failure. */
 int bc_mc_run(const bc_train *t, const bc_mc_params *p, double *ret_d_m, bc_mc_result *ret);
+
+/* One stop of bc_mc_run_stops, as `bcurve montecarlo --csv` writes it
+ * (docs/formats.md "Monte Carlo stops"). */
+typedef struct bc_mc_stop {
+    long run;             /* index i */
+    uint64_t stream_seed; /* bc_mc_stream_seed(seed, i): the stop's generator */
+    double distance_m, time_s;
+    double friction_z0; /* the train's common friction normal (0: friction not sampled) */
+    /* Each source's factor (montecarlo.h "Sources") for a vehicle whose own
+     * normal is the mean over the braked vehicles: f = exp(s e - s^2 / 2),
+     * e = sqrt(rho) c + sqrt(1 - rho) mean(e_k); 1 when not sampled. */
+    double factor[BC_MC_SOURCES];
+} bc_mc_stop;
+
+/* bc_mc_run, and ret_stops (if not NULL, n_runs entries) receives every
+ * stop in index order. */
+int bc_mc_run_stops(const bc_train *t, const bc_mc_params *p, bc_mc_stop *ret_stops,
+                    double *ret_d_m, bc_mc_result *ret);
 
 /* The trains of stops 0..n-1 of bc_mc_run(t, p) (the same draws, n in
  * 1..BC_MC_MAX_RUNS), each passed to fn: a copy of t with the drawn fields

@@ -5,6 +5,7 @@
 #include <errno.h>
 #include <jansson.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -26,91 +27,6 @@
  * 1e-9 km/h. */
 #define GRID_EPS 1e-9
 #define GRID_ROUND 1e9
-
-static const char help[] =
-    "usage: bcurve curves SCENARIO.json [--speeds FROM:TO:STEP] [--format csv|json|svg]\n"
-    "                     [--train TRAIN.json [--train-set KEY=VALUE ...]\n"
-    "                      [--confidence-level PCT]]\n"
-    "\n"
-    "Compute the ETCS braking curves (EBD, SBD) and the supervision limits (EBI,\n"
-    "SBI1, SBI2, FLOI, W, P, I) of the scenario's target for every speed of a grid\n"
-    "taken as the estimated speed V_est (shared/docs/SCENARIO.md 8, model in\n"
-    "shared/docs/ETCS.md). Distances are metres before the target's reference\n"
-    "location R (EOA, LOA or MRSP target location), positive in rear of it; the\n"
-    "limits locate the estimated front end (EBD-derived ones moved over_m in rear).\n"
-    "A cell is empty where the quantity does not exist at that speed.\n"
-    "\n"
-    "options:\n"
-    "  --speeds FROM:TO:STEP  the grid in km/h, rows V_i = FROM + i*STEP for\n"
-    "                         i = 0 .. floor((TO - FROM)/STEP + 1e-9), rounded to\n"
-    "                         1e-9 km/h; FROM >= 0, TO >= FROM, STEP > 0,\n"
-    "                         TO <= 1000, at most 200001 rows\n"
-    "                         (default 0:<train max_speed_kmh>:5)\n"
-    "  --format csv|json|svg  csv (default): header line\n"
-    "                         V_kmh,A_safe_mps2,A_expected_mps2,EBD_m,SBD_m,EBI_m,\n"
-    "                         SBI1_m,SBI2_m,FLOI_m,W_m,P_m,I_m and one row per speed\n"
-    "                         (speeds with at most 3 decimals, distances %.3f,\n"
-    "                         decelerations %.6f, empty cells where nothing exists);\n"
-    "                         json: one object {format \"brakecurve-curves/1\", name,\n"
-    "                         baseline, target, v_release_kmh, rsm_start_m, columns,\n"
-    "                         rows} with full precision and null for empty cells;\n"
-    "                         svg: a speed-over-distance drawing (R at the right) of\n"
-    "                         every curve and limit, the MRSP, the release speed and\n"
-    "                         the start of release speed monitoring, with a legend\n"
-    "  --train TRAIN.json     a train without brake percentage: replace the\n"
-    "                         scenario's train braking description by the gamma\n"
-    "                         braking model derived from this train file\n"
-    "                         (brakecurve-train/1, docs/train-file.md; derivation in\n"
-    "                         docs/gamma-physics.md): A_brake_emergency and\n"
-    "                         A_brake_service steps, T_brake and Kdry_rst from the\n"
-    "                         train's brakes and friction statistics, on flat track\n"
-    "                         without running resistance, for speeds up to the\n"
-    "                         scenario train's max_speed_kmh (at most 500; above it\n"
-    "                         the last step is held). Fixed parameters, so that the\n"
-    "                         same files give the same output: at most 7 steps on\n"
-    "                         5 km/h keys, 100000 Monte Carlo draws with seed 1,\n"
-    "                         friction scatter common to the whole train\n"
-    "                         (correlation 1), no spread for laws without intervals\n"
-    "                         (cast iron), build-up simulated with dt 0.01 s.\n"
-    "                         The train becomes a gamma train: the scenario train's\n"
-    "                         brake position, Kdry_rst at the scenario's M_NVEBCL\n"
-    "                         (or --confidence-level), Kwet_rst = 1 (a train file\n"
-    "                         has no wet-rail data), no inhibited set\n"
-    "                         and no adhesion-independent special brake (friction\n"
-    "                         brakes only), length_m = the train file's length. Kept\n"
-    "                         from the scenario: max_speed_kmh, sb_command,\n"
-    "                         sb_feedback, tco_interface, traction_cut_off_s,\n"
-    "                         antenna_offset_m, rotating_mass_nominal_pct and\n"
-    "                         normal_service; kv_int, kr_int and kt_int (lambda only)\n"
-    "                         are ignored. CSV and SVG are unchanged in form; json\n"
-    "                         adds train_file, confidence_level_pct,\n"
-    "                         kdry_extrapolated, gamma (the train.gamma section of a\n"
-    "                         scenario as used) and gamma_physics (v_max_kmh,\n"
-    "                         n_draws, seed, correlation, cv_no_intervals, flags,\n"
-    "                         tail_dof, adhesion_use_max, length_m and\n"
-    "                         kdry_rst_levels: Kdry_rst at all ten levels).\n"
-    "                         One warning line on stderr ('bcurve: warning: FILE:\n"
-    "                         ...') when the model has no friction statistics\n"
-    "                         (Kdry_rst = 1: no confidence can be stated), when its\n"
-    "                         Kdry_rst at the level used is extrapolated beyond the\n"
-    "                         draws, when max_speed_kmh is above the friction data,\n"
-    "                         or when a friction table's intervals were read as\n"
-    "                         normal\n"
-    "  --train-set KEY=VALUE  override a field of the train file by its path before\n"
-    "                         the derivation, repeatable, as 'bcurve stop --set'\n"
-    "                         (e.g. vehicles[0].mass_kg=32000); needs --train\n"
-    "  --confidence-level PCT Kdry_rst at this confidence level instead of the\n"
-    "                         scenario's M_NVEBCL; one of the ten M_NVEBCL levels\n"
-    "                         50, 90, 99, 99.9, ..., 99.9999999; needs --train\n"
-    "  --help                 this text\n"
-    "\n"
-    "Exit codes: 0 success; 1 the scenario or the train file is unreadable or\n"
-    "invalid, a curve cannot be built (a deceleration <= 0, conversion model not\n"
-    "applicable), no gamma model can be derived from the train file (e.g. braking\n"
-    "limited by adhesion at mean friction), or M_NVEBCL is not one of the ten levels\n"
-    "and --confidence-level is not given: nothing on stdout, one line\n"
-    "'bcurve: FILE: PATH: reason' or 'bcurve: FILE: reason' on stderr;\n"
-    "2 wrong arguments.\n";
 
 const char *const bc__curves_columns[N_COLS] = {
     "V_kmh",  "A_safe_mps2", "A_expected_mps2", "EBD_m", "SBD_m", "EBI_m",
@@ -405,78 +321,150 @@ static int compute(const char *file, const bc_scenario *sc, const grid *g, bc_li
     return BC_EXIT_OK;
 }
 
-static int parse_format(const char *text, out_format *ret)
+typedef struct curves_args {
+    const char *file;
+    grid g;
+    out_format fmt;
+    curves_train ct;
+} curves_args;
+
+static int opt_format(const char *cmd, const char *option, const char *val, void *args)
 {
     static const char *const names[] = {"csv", "json", "svg"};
     for (int k = 0; k < 3; k++) {
-        if (strcmp(text, names[k]) == 0) {
-            *ret = (out_format)k;
+        if (strcmp(val, names[k]) == 0) {
+            ((curves_args *)args)->fmt = (out_format)k;
             return 0;
         }
     }
-    bc_args_error(CMD, "--format: '%s' is not csv, json or svg", text);
+    bc_args_error(cmd, "%s: '%s' is not csv, json or svg", option, val);
     return -1;
 }
 
+static int opt_speeds(const char *cmd, const char *option, const char *val, void *args)
+{
+    (void)cmd;
+    (void)option;
+    return parse_speeds(val, &((curves_args *)args)->g);
+}
+
+static int opt_confidence(const char *cmd, const char *option, const char *val, void *args)
+{
+    (void)cmd;
+    return bc__curves_train_confidence(option, val, strcmp(option, "--confidence-level") == 0,
+                                       &((curves_args *)args)->ct);
+}
+
+static int opt_file(const char *cmd, const char *arg, void *args)
+{
+    curves_args *a = args;
+    if (a->file) {
+        bc_args_error(cmd, "unexpected argument '%s' (one SCENARIO.json only)", arg);
+        return -1;
+    }
+    a->file = arg;
+    return 0;
+}
+
+#define F(field) offsetof(curves_args, field)
+static const bc_opt opts[] = {
+    {"--speeds", NULL, BC_OPT_FN, 0, 0, 0, 0, BC_OPT_ONCE, opt_speeds, "FROM:TO:STEP",
+     "the grid in km/h, rows V_i = FROM + i*STEP for\ni = 0 .. floor((TO - FROM)/STEP + 1e-9), "
+     "rounded to\n1e-9 km/h; FROM >= 0, TO >= FROM, STEP > 0,\nTO <= 1000, at most 200001 rows\n"
+     "(default 0:<train max_speed_kmh>:5)"},
+    {"--format", NULL, BC_OPT_FN, 0, 0, 0, 0, BC_OPT_ONCE, opt_format, "csv|json|svg",
+     "csv (default): header line\nV_kmh,A_safe_mps2,A_expected_mps2,EBD_m,SBD_m,EBI_m,\n"
+     "SBI1_m,SBI2_m,FLOI_m,W_m,P_m,I_m and one row per speed\n(speeds with at most 3 decimals, "
+     "distances %.3f,\ndecelerations %.6f, empty cells where nothing exists);\njson: one object "
+     "{format \"brakecurve-curves/1\", name,\nbaseline, target, v_release_kmh, rsm_start_m, "
+     "columns,\nrows} with full precision and null for empty cells;\nsvg: a speed-over-distance "
+     "drawing (R at the right) of\nevery curve and limit, the MRSP, the release speed and\nthe "
+     "start of release speed monitoring, with a legend"},
+    {"--train", NULL, BC_OPT_IN, F(ct.path), 0, 0, 0, BC_OPT_ONCE, NULL, "TRAIN.json",
+     "a train without brake percentage: replace the\nscenario's train braking description by the "
+     "gamma\nbraking model derived from this train file\n(brakecurve-train/1, docs/train-file.md; "
+     "derivation in\ndocs/gamma-physics.md): A_brake_emergency and\nA_brake_service steps, T_brake "
+     "and Kdry_rst from the\ntrain's brakes and friction statistics, on flat track\nwithout "
+     "running "
+     "resistance, for speeds up to the\nscenario train's max_speed_kmh (at most 500; above it\nthe "
+     "last step is held). Fixed parameters, so that the\nsame files give the same output: at most "
+     "7 steps on\n5 km/h keys, 100000 Monte Carlo draws with seed 1,\nfriction scatter common to "
+     "the whole train\n(correlation 1), no spread for laws without intervals\n(cast iron), "
+     "build-up "
+     "simulated with dt 0.01 s.\nThe train becomes a gamma train: the scenario train's\nbrake "
+     "position, Kdry_rst at the scenario's M_NVEBCL\n(or --confidence), Kwet_rst = 1 (a train "
+     "file\nhas no wet-rail data), no inhibited set\nand no adhesion-independent special brake "
+     "(friction\nbrakes only), length_m = the train file's length. Kept\nfrom the scenario: "
+     "max_speed_kmh, sb_command,\nsb_feedback, tco_interface, traction_cut_off_s,\n"
+     "antenna_offset_m, rotating_mass_nominal_pct and\nnormal_service; kv_int, kr_int and kt_int "
+     "(lambda only)\nare ignored. CSV and SVG are unchanged in form; json\nadds train_file, "
+     "confidence_level_pct,\nkdry_extrapolated, gamma (the train.gamma section of a\nscenario as "
+     "used) and gamma_physics (v_max_kmh,\nn_draws, seed, correlation, cv_no_intervals, flags,\n"
+     "tail_dof, adhesion_use_max, length_m and\nkdry_rst_levels: Kdry_rst at all ten levels).\nOne "
+     "warning line on stderr ('bcurve: warning: FILE:\n...') when the model has no friction "
+     "statistics\n(Kdry_rst = 1: no confidence can be stated), when its\nKdry_rst at the level "
+     "used is extrapolated beyond the\ndraws, when max_speed_kmh is above the friction data,\nor "
+     "when a friction table's intervals were read as\nnormal"},
+    {"--set", "--train-set", BC_OPT_SET, F(ct.sets), F(ct.n_sets), 0, BC__CURVES_MAX_SETS, 0, NULL,
+     "KEY=VALUE",
+     "override a field of the train file by its path before\nthe derivation, repeatable, as "
+     "'bcurve stop --set'\n(e.g. vehicles[0].mass_kg=32000); needs --train"},
+    {"--confidence", NULL, BC_OPT_FN, 0, 0, 0, 0, 0, opt_confidence, "C",
+     "Kdry_rst at this confidence level instead of the\nscenario's M_NVEBCL, a fraction: one of "
+     "the ten\nM_NVEBCL levels 0.5, 0.9, 0.99, ..., 0.999999999;\nneeds --train"},
+    {"--confidence-level", NULL, BC_OPT_FN, 0, 0, 0, 0, 0, opt_confidence, "PCT",
+     "the same level in percent (the old spelling):\n50, 90, 99, 99.9, ..., 99.9999999"},
+};
+#undef F
+
+static int check_args(const char *cmd, void *args, unsigned long long given)
+{
+    (void)given;
+    curves_args *a = args;
+    if (!a->file) {
+        bc_args_error(cmd, "missing SCENARIO.json (try 'bcurve curves --help')");
+        return -1;
+    }
+    return bc__curves_train_check(&a->ct);
+}
+
+static const bc_cmd_spec spec = {
+    CMD,
+    "usage: bcurve curves SCENARIO.json [--speeds FROM:TO:STEP] [--format csv|json|svg]\n"
+    "                     [--train TRAIN.json [--set KEY=VALUE ...] [--confidence C]]\n",
+    "Compute the ETCS braking curves (EBD, SBD) and the supervision limits (EBI,\n"
+    "SBI1, SBI2, FLOI, W, P, I) of the scenario's target for every speed of a grid\n"
+    "taken as the estimated speed V_est (docs/scenario.md section 8, model in\n"
+    "docs/etcs.md). Distances are metres before the target's reference\n"
+    "location R (EOA, LOA or MRSP target location), positive in rear of it; the\n"
+    "limits locate the estimated front end (EBD-derived ones moved over_m in rear).\n"
+    "A cell is empty where the quantity does not exist at that speed.\n",
+    opts,
+    sizeof opts / sizeof opts[0],
+    opt_file,
+    check_args,
+    "Exit codes: 0 success; 1 the scenario or the train file is unreadable or\n"
+    "invalid, a curve cannot be built (a deceleration <= 0, conversion model not\n"
+    "applicable), no gamma model can be derived from the train file (e.g. braking\n"
+    "limited by adhesion at mean friction), M_NVEBCL is not one of the ten levels\n"
+    "and --confidence is not given, or the output cannot be written: nothing on\n"
+    "stdout, one line 'bcurve: FILE: PATH: reason' or 'bcurve: FILE: reason' on\n"
+    "stderr; 2 wrong arguments.\n",
+};
+
 int bc_cmd_curves(int argc, char **argv)
 {
-    const char *file = NULL, *val = NULL;
-    bool have_grid = false, have_format = false;
-    grid g = {0, 0, 0, 0};
-    out_format fmt = FORMAT_CSV;
-    curves_train ct;
-    bc__curves_train_init(&ct);
-
-    for (int i = 1; i < argc; i++) {
-        if (bc_args_is_help(argv[i])) {
-            fputs(help, stdout);
-            return BC_EXIT_OK;
-        }
-    }
-    for (int i = 1; i < argc; i++) {
-        const char *arg = argv[i];
-        int m;
-        if (arg[0] != '-' || arg[1] == '\0') {
-            if (file) {
-                bc_args_error(CMD, "unexpected argument '%s' (one SCENARIO.json only)", arg);
-                return BC_EXIT_USAGE;
-            }
-            file = arg;
-        } else if ((m = bc_args_match(CMD, argc, argv, &i, "--speeds", &val)) != 0) {
-            if (m < 0)
-                return BC_EXIT_USAGE;
-            if (have_grid) {
-                bc_args_error(CMD, "--speeds given twice");
-                return BC_EXIT_USAGE;
-            }
-            if (parse_speeds(val, &g) < 0)
-                return BC_EXIT_USAGE;
-            have_grid = true;
-        } else if ((m = bc_args_match(CMD, argc, argv, &i, "--format", &val)) != 0) {
-            if (m < 0)
-                return BC_EXIT_USAGE;
-            if (have_format) {
-                bc_args_error(CMD, "--format given twice");
-                return BC_EXIT_USAGE;
-            }
-            if (parse_format(val, &fmt) < 0)
-                return BC_EXIT_USAGE;
-            have_format = true;
-        } else if ((m = bc__curves_train_option(argc, argv, &i, &ct)) != 0) {
-            if (m < 0)
-                return BC_EXIT_USAGE;
-        } else {
-            bc_args_error(CMD, "unknown option '%s' (try 'bcurve curves --help')", arg);
-            return BC_EXIT_USAGE;
-        }
-    }
-    if (!file) {
-        bc_args_error(CMD, "missing SCENARIO.json (try 'bcurve curves --help')");
-        return BC_EXIT_USAGE;
-    }
-    if (bc__curves_train_check(&ct) < 0)
-        return BC_EXIT_USAGE;
-
+    curves_args args;
+    memset(&args, 0, sizeof args);
+    args.fmt = FORMAT_CSV;
+    bc__curves_train_init(&args.ct);
+    int prc = bc_args_parse(&spec, argc, argv, &args);
+    if (prc != BC_ARGS_CONTINUE)
+        return prc;
+    const char *file = args.file;
+    grid g = args.g;
+    const bool have_grid = g.n > 0;
+    const out_format fmt = args.fmt;
     char err[512];
     bc_scenario *sc = malloc(sizeof *sc);
     bc_limits_prep *prep = malloc(sizeof *prep);
@@ -492,7 +480,7 @@ int bc_cmd_curves(int argc, char **argv)
         fprintf(stderr, "bcurve: %s\n", err);
         goto out;
     }
-    status = bc__curves_train_apply(file, &ct, sc);
+    status = bc__curves_train_apply(file, &args.ct, sc);
     if (status != BC_EXIT_OK)
         goto out;
     if (!have_grid) {
@@ -513,7 +501,7 @@ int bc_cmd_curves(int argc, char **argv)
         break;
     case FORMAT_JSON:
         target_text = target_as_read(file);
-        write_json(stdout, &t, target_text, &ct);
+        write_json(stdout, &t, target_text, &args.ct);
         break;
     case FORMAT_SVG:
         bc__curves_write_svg(stdout, &t);

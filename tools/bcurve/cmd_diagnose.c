@@ -3,6 +3,7 @@
  * numerics are lib/diagnose). */
 #include <errno.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -20,106 +21,87 @@
 
 #define CMD "diagnose"
 
-static const char help[] =
-    "usage: bcurve diagnose --train FILE RUN.csv [RUN.csv ...] [OPTIONS]\n"
-    "       bcurve diagnose --train FILE --summary TABLE.csv [OPTIONS]\n"
-    "\n"
-    "Simulate every measured run (FORMATS.md section 1) from its speed at the brake\n"
-    "command, find where the model and the runs disagree, fit each effect of the\n"
-    "library (friction_fade, low_adhesion, brake_delay, pressure_shortfall,\n"
-    "gradient, running_resistance) on top of the calibrated nuisances (mass\n"
-    "within 3 %, Davis within 20 %, each run's initial speed within 1 m/s), and\n"
-    "name an effect only when the evidence is decisive (docs/diagnose.md).\n"
-    "\n"
-    "  --train FILE          the model's train file\n"
-    "  --summary TABLE.csv   runs given only as speed at the command and stopping\n"
-    "                        distance: a CSV with the header\n"
-    "                        name,brake,v0_kmh,stop_distance_m (brake: emergency,\n"
-    "                        service or service:DEMAND)\n"
-    "  --out DIR             write DIR/diagnosis.json, DIR/report.html (SVG\n"
-    "                        plots), DIR/model.json (the updated train file) and\n"
-    "                        DIR/residuals.csv\n"
-    "  --model-out FILE      write the updated train file here (default with --out:\n"
-    "                        DIR/model.json)\n"
-    "  --json                print the diagnosis as one JSON object\n"
-    "  --dt-s DT             simulation step, 0.001..0.05 s (default 0.01)\n"
-    "  --max-effects N       effects named at most, 0..3 (default 3)\n"
-    "  --no-loo              skip the leave-one-run-out confirmation\n"
-    "  --help                this text\n"
-    "\n"
-    "Exit codes: 0 diagnosis done (whatever the verdict), 1 a file unreadable or\n"
-    "a run the model cannot simulate, 2 wrong arguments.\n";
-
 #define MAX_FILES BC_DG_MAX_RUNS
 
 typedef struct dg_args {
     const char *train_path, *summary_path, *out_dir, *model_out;
     const char *runs[MAX_FILES];
     int n_runs;
-    int json;
+    int json, quiet;
     bc_dg_options opt;
 } dg_args;
 
-static int parse_args(int argc, char **argv, dg_args *a)
+static int opt_run(const char *cmd, const char *arg, void *args)
 {
-    memset(a, 0, sizeof *a);
-    bc_dg_options_default(&a->opt);
-    for (int i = 1; i < argc; i++) {
-        const char *val = NULL;
-        int m;
-        if (bc_args_is_help(argv[i])) {
-            fputs(help, stdout);
-            return 1;
-        }
-        if ((m = BC_ARGS_OPT("--train")) != 0) {
-            if (m < 0)
-                return -1;
-            a->train_path = val;
-        } else if ((m = BC_ARGS_OPT("--summary")) != 0) {
-            if (m < 0)
-                return -1;
-            a->summary_path = val;
-        } else if ((m = BC_ARGS_OPT("--out")) != 0) {
-            if (m < 0)
-                return -1;
-            a->out_dir = val;
-        } else if ((m = BC_ARGS_OPT("--model-out")) != 0) {
-            if (m < 0)
-                return -1;
-            a->model_out = val;
-        } else if (strcmp(argv[i], "--json") == 0) {
-            a->json = 1;
-        } else if (strcmp(argv[i], "--no-loo") == 0) {
-            a->opt.leave_one_out = 0;
-        } else if ((m = BC_ARGS_OPT("--dt-s")) != 0) {
-            if (m < 0 || bc_args_number_in(CMD, "--dt-s", val, 0.001, 0.05, &a->opt.dt_s) < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--max-effects")) != 0) {
-            long n;
-            if (m < 0 || bc_args_whole_in(CMD, "--max-effects", val, 0, BC_DG_MAX_NAMED, &n) < 0)
-                return -1;
-            a->opt.max_named = (int)n;
-        } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
-            bc_args_error(CMD, "unknown argument '%s' (try 'bcurve diagnose --help')", argv[i]);
-            return -1;
-        } else {
-            if (a->n_runs == MAX_FILES) {
-                bc_args_error(CMD, "at most %d runs", MAX_FILES);
-                return -1;
-            }
-            a->runs[a->n_runs++] = argv[i];
-        }
-    }
-    if (!a->train_path) {
-        bc_args_error(CMD, "--train is required");
+    dg_args *a = args;
+    if (a->n_runs == MAX_FILES) {
+        bc_args_error(cmd, "at most %d runs", MAX_FILES);
         return -1;
     }
+    a->runs[a->n_runs++] = arg;
+    return 0;
+}
+
+#define F(field) offsetof(dg_args, field)
+static const bc_opt opts[] = {
+    {"--train", NULL, BC_OPT_IN, F(train_path), 0, 0, 0, BC_OPT_REQUIRED, NULL, "FILE",
+     "the model's train file"},
+    {"RUN.csv ...", NULL, BC_OPT_DOC, 0, 0, 0, 0, BC_OPT_LISTED_REQUIRED, NULL, NULL,
+     "the measured runs (docs/formats.md section 1)"},
+    {"--summary", NULL, BC_OPT_IN, F(summary_path), 0, 0, 0, BC_OPT_LISTED_REQUIRED, NULL,
+     "TABLE.csv",
+     "or: runs given only as speed at the command and stopping\ndistance: a CSV with the header\n"
+     "name,brake,v0_kmh,stop_distance_m (brake: emergency,\nservice or service:DEMAND)"},
+    {"--out", "--out-dir", BC_OPT_OUTDIR, F(out_dir), 0, 0, 0, 0, NULL, "DIR",
+     "write DIR/diagnosis.json, DIR/report.html (SVG\nplots), DIR/model.json (the updated train "
+     "file) and\nDIR/residuals.csv (DIR created if missing)"},
+    {"--model-out", NULL, BC_OPT_OUT, F(model_out), 0, 0, 0, 0, NULL, "FILE",
+     "write the updated train file here (default with --out:\nDIR/model.json)"},
+    {"--json", NULL, BC_OPT_FLAG, F(json), 0, 0, 0, 0, NULL, NULL,
+     "print the diagnosis as one JSON object (format\nbrakecurve-diagnosis/1)"},
+    {"--dt-s", NULL, BC_OPT_NUM, F(opt.dt_s), 0, 0.001, 0.05, 0, NULL, "DT",
+     "simulation step, 0.001..0.05 s (default 0.01)"},
+    {"--max-effects", NULL, BC_OPT_INT, F(opt.max_named), 0, 0, BC_DG_MAX_NAMED, 0, NULL, "N",
+     "effects named at most, 0..3 (default 3)"},
+    {"--no-loo", NULL, BC_OPT_CLEAR, F(opt.leave_one_out), 0, 0, 0, 0, NULL, NULL,
+     "skip the leave-one-run-out confirmation"},
+    {"--quiet", NULL, BC_OPT_FLAG, F(quiet), 0, 0, 0, 0, NULL, NULL,
+     "no progress on stderr (shown only when it is a terminal)"},
+};
+#undef F
+
+static int check_args(const char *cmd, void *args, unsigned long long given)
+{
+    (void)given;
+    const dg_args *a = args;
     if ((a->n_runs == 0) == (a->summary_path == NULL)) {
-        bc_args_error(CMD, "give either measured runs (RUN.csv ...) or --summary TABLE.csv");
+        bc_args_error(cmd, "give either measured runs (RUN.csv ...) or --summary TABLE.csv");
+        return -1;
+    }
+    if (a->model_out && strcmp(a->model_out, "-") == 0 && a->json) {
+        bc_args_error(cmd, "--model-out '-' and --json: one output only on standard output");
         return -1;
     }
     return 0;
 }
+
+static const bc_cmd_spec spec = {
+    CMD,
+    "usage: bcurve diagnose --train FILE RUN.csv [RUN.csv ...] [OPTIONS]\n"
+    "       bcurve diagnose --train FILE --summary TABLE.csv [OPTIONS]\n",
+    "Simulate every measured run (docs/formats.md section 1) from its speed at the\n"
+    "brake command, find where the model and the runs disagree, fit each effect of\n"
+    "the library (friction_fade, low_adhesion, brake_delay, pressure_shortfall,\n"
+    "gradient, running_resistance) on top of the calibrated nuisances (mass\n"
+    "within 3 %, Davis within 20 %, each run's initial speed within 1 m/s), and\n"
+    "name an effect only when the evidence is decisive (docs/diagnose.md).\n",
+    opts,
+    sizeof opts / sizeof opts[0],
+    opt_run,
+    check_args,
+    "Exit codes: 0 diagnosis done (whatever the verdict), 1 a file unreadable or\n"
+    "not written, or a run the model cannot simulate, 2 wrong arguments.\n",
+};
 
 /* --summary (lib/io/summary_csv.h). */
 static int read_summary(const char *path, bc_dg_run *runs, int *ret_n)
@@ -235,9 +217,12 @@ static void print_text(const bc_dg_result *r, const bc_dg_run *runs, int n_runs)
 int bc_cmd_diagnose(int argc, char **argv)
 {
     dg_args a;
-    int rc = parse_args(argc, argv, &a);
-    if (rc != 0)
-        return rc > 0 ? BC_EXIT_OK : BC_EXIT_USAGE;
+    memset(&a, 0, sizeof a);
+    bc_dg_options_default(&a.opt);
+    int rc = bc_args_parse(&spec, argc, argv, &a);
+    if (rc != BC_ARGS_CONTINUE)
+        return rc;
+    const int model_to_stdout = a.model_out && strcmp(a.model_out, "-") == 0;
     char err[512], path[4096];
     int exit_code = BC_EXIT_FAILURE, n_runs = 0;
     bc_dg_run runs[BC_DG_MAX_RUNS];
@@ -257,7 +242,12 @@ int bc_cmd_diagnose(int argc, char **argv)
         goto done;
     if (check_runs(t, runs, n_runs, a.opt.dt_s) < 0)
         goto done;
+    bc_progress prog;
+    bc_progress_init(&prog, CMD, "fits", a.quiet, 0);
+    a.opt.progress = bc_progress_cb;
+    a.opt.progress_ctx = &prog;
     rc = bc_dg_diagnose(t, runs, n_runs, &a.opt, res);
+    bc_progress_end(&prog);
     if (rc < 0) {
         bc_args_error(CMD, "the diagnosis failed: %s", strerror(-rc));
         goto done;
@@ -276,7 +266,8 @@ int bc_cmd_diagnose(int argc, char **argv)
              bc_dg_verdict_name(res->verdict));
     void *doc = NULL;
     if (bc__dg_write_train(a.train_path, res->final.mass_factor, res->final.davis_factor,
-                           &res->final.effects, source, model_path, &doc, err, sizeof err) < 0) {
+                           &res->final.effects, source, model_to_stdout ? NULL : model_path, &doc,
+                           err, sizeof err) < 0) {
         bc_args_error(CMD, "%s", err);
         goto done;
     }
@@ -293,16 +284,27 @@ int bc_cmd_diagnose(int argc, char **argv)
             goto done;
         }
     }
-    if (a.json) {
+    if (model_to_stdout) { /* the updated train file is the output */
+        if (json_dumpf(model_doc, stdout, JSON_INDENT(2) | JSON_REAL_PRECISION(10)) < 0) {
+            bc_args_error(CMD, "--model-out: error writing to standard output");
+            goto done;
+        }
+        putchar('\n');
+    } else if (a.json) {
         char *s = json_dumps(out, JSON_INDENT(2) | JSON_REAL_PRECISION(8));
-        if (s)
-            puts(s);
+        if (!s) {
+            bc_args_error(CMD, "out of memory");
+            goto done;
+        }
+        puts(s);
         free(s);
     } else {
         print_text(res, runs, n_runs);
         if (model_path)
             printf("model: %s\n", model_path);
     }
+    if (bc_stdout_finish(CMD) < 0)
+        goto done;
     exit_code = BC_EXIT_OK;
 done:
     json_decref(out);

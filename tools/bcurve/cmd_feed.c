@@ -16,6 +16,7 @@
 #include <errno.h>
 #include <jansson.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -38,13 +39,82 @@
 #define CONF_PER_M 0.01       /* ... + 1 % of the distance since the first frame */
 #define DIRECTION_FORWARD 1
 
-static const char help[] =
+typedef struct feed_args {
+    const char *run_path, *dbc_path, *out_path, *iface, *train_id;
+    double start_epoch_s, period_ms, start_m, cruise_s, over_m, under_m, speed;
+    int have_over, have_under, domain, dds;
+} feed_args;
+
+static int opt_iface(const char *cmd, const char *option, const char *val, void *args)
+{
+    size_t n = strlen(val);
+    int bad = n == 0 || n >= BC_CAN_IFNAME_MAX;
+    for (size_t i = 0; i < n && !bad; i++)
+        bad = (unsigned char)val[i] <= ' ' || (unsigned char)val[i] == 0x7F;
+    if (bad) {
+        bc_args_error(cmd, "%s: '%s' is not 1..15 characters without white space", option, val);
+        return -1;
+    }
+    ((feed_args *)args)->iface = val;
+    return 0;
+}
+
+static int opt_run(const char *cmd, const char *arg, void *args)
+{
+    feed_args *a = args;
+    if (a->run_path) {
+        bc_args_error(cmd, "one run only: '%s' after '%s'", arg, a->run_path);
+        return -1;
+    }
+    a->run_path = arg;
+    return 0;
+}
+
+#define F(field) offsetof(feed_args, field)
+static const bc_opt opts[] = {
+    {"RUN.csv", NULL, BC_OPT_DOC, 0, 0, 0, 0, BC_OPT_LISTED_REQUIRED, NULL, NULL,
+     "the measured run"},
+    {"--dbc", NULL, BC_OPT_IN, F(dbc_path), 0, 0, 0, BC_OPT_LISTED_REQUIRED, NULL, "FILE",
+     "the CAN database: messages BC_Odometry, BC_Position,\nBC_Brake with counter and crc\n"
+     "(sim-feeds/can/README.md)"},
+    {"--out", NULL, BC_OPT_OUT, F(out_path), 0, 0, 0, BC_OPT_LISTED_REQUIRED, NULL, "FILE",
+     "the candump log to write ('-': standard output)"},
+    {"--dds", NULL, BC_OPT_FLAG, F(dds), 0, 0, 0, BC_OPT_LISTED_REQUIRED, NULL, NULL,
+     "or: publish over DDS instead (or as well, with --out)"},
+    {"--interface", NULL, BC_OPT_FN, 0, 0, 0, 0, 0, opt_iface, "NAME",
+     "interface name in the log, 1..15 characters without\nwhite space (default can0)"},
+    {"--start-epoch-s", NULL, BC_OPT_NUM, F(start_epoch_s), 0, 0.0, 9999999999.0, 0, NULL, "T",
+     "time of the first frame, s since the Unix epoch,\n0..9999999999, microseconds kept (default "
+     "1700000000)"},
+    {"--period-ms", NULL, BC_OPT_NUM, F(period_ms), 0, 1.0, 1000.0, 0, NULL, "P",
+     "frame period, 1..1000 ms, whole microseconds\n(default 20)"},
+    {"--start-m", NULL, BC_OPT_NUM, F(start_m), 0, -1e9, 1e9, 0, NULL, "X",
+     "front position of the first frame, m (default 0)"},
+    {"--cruise-s", NULL, BC_OPT_NUM, F(cruise_s), 0, 0.0, 3600.0, 0, NULL, "S",
+     "seconds at constant speed v0 before the run, 0..3600\n(default 0)"},
+    {"--over-m", NULL, BC_OPT_NUM, F(over_m), 0, 0.0, 10000.0, 0, NULL, "O",
+     "constant confidence_over_m, 0..10000 m"},
+    {"--under-m", NULL, BC_OPT_NUM, F(under_m), 0, 0.0, 10000.0, 0, NULL, "U",
+     "constant confidence_under_m, 0..10000 m"},
+    {"--train-id", NULL, BC_OPT_STR, F(train_id), 0, 1, BC_DDS_TRAIN_ID_SIZE - 1, 0, NULL, "ID",
+     "with --dds: the train id of the samples, 1..31\ncharacters (default demo)"},
+    {"--domain", NULL, BC_OPT_INT, F(domain), 0, 0, BC_DDS_DOMAIN_MAX, 0, NULL, "N",
+     "with --dds: DDS domain id 0..230 (default 0)"},
+    {"--rate", "--speed", BC_OPT_NUM, F(speed), 0, 0.01, 1000.0, 0, NULL, "X",
+     "with --dds: publish X times faster than real time,\n0.01..1000 (default 1)"},
+};
+#undef F
+
+static int check_args(const char *cmd, void *args, unsigned long long given);
+
+static const bc_cmd_spec spec = {
+    CMD,
     "usage: bcurve feed RUN.csv --dbc FILE.dbc --out OUT.candump [OPTIONS]\n"
-    "       bcurve feed RUN.csv --dds [--train-id ID] [--domain N] [--speed F] [OPTIONS]\n"
-    "\n"
-    "Turn a measured run (measured-run CSV v1, shared/docs/FORMATS.md section 1;\n"
-    "e.g. the --trace of 'bcurve stop') into a candump -l log (FORMATS.md section\n"
-    "2) of the project's CAN feeds, encoded through the DBC\n"
+    "       bcurve feed RUN.csv --dds [--train-id ID] [--domain N] [--rate X] [OPTIONS]\n"
+    "       bcurve feed --replay LOG ... (see 'bcurve feed --replay LOG --help')\n",
+    "Turn a measured run (measured-run CSV v1, docs/formats.md section 1;\n"
+    "e.g. the --trace of 'bcurve stop') into a candump -l log (docs/formats.md\n"
+    "section 2) of the project's CAN feeds, encoded through the DBC\n"
     "(sim-feeds/can/brakecurve.dbc, or a DBC with the same message and signal\n"
     "names): every period one BC_Odometry, one BC_Position and one BC_Brake frame,\n"
     "in that order and with the same timestamp, each with its rolling counter (+1\n"
@@ -74,41 +144,18 @@ static const char help[] =
     "start-epoch + S + (t - t0). After the last row its state is repeated for 2 s\n"
     "with acceleration 0, so that a stopped train stays visible. Timestamps have\n"
     "microseconds. Values outside a signal's range in the DBC are saturated to it\n"
-    "and counted (one warning on stderr).\n"
-    "\n"
-    "required:\n"
-    "  RUN.csv                 the measured run\n"
-    "  --dbc FILE              the CAN database: messages BC_Odometry, BC_Position,\n"
-    "                          BC_Brake with counter and crc\n"
-    "                          (sim-feeds/can/README.md)\n"
-    "  --out FILE              the candump log to write ('-': standard output)\n"
-    "  or --dds                publish over DDS instead (or as well, with --out)\n"
-    "options:\n"
-    "  --interface NAME        interface name in the log, 1..15 characters without\n"
-    "                          white space (default can0)\n"
-    "  --start-epoch-s T       time of the first frame, s since the Unix epoch,\n"
-    "                          0..9999999999, microseconds kept (default 1700000000)\n"
-    "  --period-ms P           frame period, 1..1000 ms, whole microseconds\n"
-    "                          (default 20)\n"
-    "  --start-m X             front position of the first frame, m (default 0)\n"
-    "  --cruise-s S            seconds at constant speed v0 before the run, 0..3600\n"
-    "                          (default 0)\n"
-    "  --over-m O              constant confidence_over_m, 0..10000 m\n"
-    "  --under-m U             constant confidence_under_m, 0..10000 m\n"
-    "  --train-id ID           with --dds: the train id of the samples, 1..31\n"
-    "                          characters (default demo)\n"
-    "  --domain N              with --dds: DDS domain id 0..230 (default 0)\n"
-    "  --speed F               with --dds: publish F times faster than real time,\n"
-    "                          0.01..1000 (default 1)\n"
-    "  --help                  this text\n"
-    "\n"
+    "and counted (one warning on stderr).\n",
+    opts,
+    sizeof opts / sizeof opts[0],
+    opt_run,
+    check_args,
     "DDS (--dds; docs/dds.md, docs/daemon.md \"Inputs\"): every period one\n"
     "SpeedPosition sample (v_mps = speed_mps, a_mps2 = acceleration_mps2,\n"
     "d_est_front_m = front_position_m, d_max/d_min_safe_front_m = front +\n"
     "confidence_over_m / front - confidence_under_m, quality valid, flag\n"
     "simulated, counter +1 per sample) and one BrakePipe sample (p_kpa =\n"
     "brake_pipe_kpa), the same values as the log's frames, at the period times\n"
-    "divided by --speed after the first daemon (a reader of SpeedPosition) has\n"
+    "divided by --rate after the first daemon (a reader of SpeedPosition) has\n"
     "matched, waiting at most 30 s for it. The network comes from CYCLONEDDS_URI.\n"
     "\n"
     "Prints one JSON object (format brakecurve-feed/1: frames, periods,\n"
@@ -122,33 +169,28 @@ static const char help[] =
     "error), 2 wrong arguments.\n"
     "\n"
     "An existing candump log is paced onto DDS or SocketCAN by 'bcurve feed --replay\n"
-    "LOG' (see 'bcurve feed --replay LOG --help').\n";
+    "LOG' (see 'bcurve feed --replay LOG --help').\n",
+};
 
-typedef struct feed_args {
-    const char *run_path, *dbc_path, *out_path, *iface, *train_id;
-    double start_epoch_s, period_ms, start_m, cruise_s, over_m, under_m, domain, speed;
-    int have_over, have_under, dds;
-} feed_args;
-
-static int check_iface(const char *name)
+/* RUN.csv and (--out with --dbc, or --dds). */
+static int check_args(const char *cmd, void *args, unsigned long long given)
 {
-    size_t n = strlen(name);
-    if (n == 0 || n >= BC_CAN_IFNAME_MAX)
+    feed_args *a = args;
+    a->have_over = bc_args_given(&spec, given, "--over-m");
+    a->have_under = bc_args_given(&spec, given, "--under-m");
+    if (!a->run_path || (!a->out_path && !a->dds) || (a->out_path && !a->dbc_path)) {
+        bc_args_error(cmd, "RUN.csv and --dbc with --out, or --dds, are required (try 'bcurve "
+                           "feed --help')");
         return -1;
-    for (size_t i = 0; i < n; i++)
-        if ((unsigned char)name[i] <= ' ' || (unsigned char)name[i] == 0x7F)
-            return -1;
+    }
+    if (a->out_path && a->dds && strcmp(a->out_path, "-") == 0) {
+        bc_args_error(cmd, "--dds with --out '-': write the log to a file");
+        return -1;
+    }
     return 0;
 }
 
-/* The value of a matched option (m from bc_args_match) as a number in lo..hi. */
-static int opt_number(int m, const char *option, const char *val, double lo, double hi, double *ret)
-{
-    return m < 0 ? -1 : bc_args_number_in(CMD, option, val, lo, hi, ret);
-}
-
-/* Returns 0 to go on, 1 after --help, -1 on a usage error (already printed). */
-static int parse_args(int argc, char **argv, feed_args *a)
+static void args_default(feed_args *a)
 {
     memset(a, 0, sizeof *a);
     a->iface = "can0";
@@ -156,94 +198,6 @@ static int parse_args(int argc, char **argv, feed_args *a)
     a->period_ms = 20.0;
     a->train_id = "demo";
     a->speed = 1.0;
-    for (int i = 1; i < argc; i++) {
-        const char *val = NULL;
-        int m;
-        if (bc_args_is_help(argv[i])) {
-            fputs(help, stdout);
-            return 1;
-        }
-        if ((m = BC_ARGS_OPT("--dbc")) != 0) {
-            if (m < 0)
-                return -1;
-            a->dbc_path = val;
-        } else if ((m = BC_ARGS_OPT("--out")) != 0) {
-            if (m < 0)
-                return -1;
-            a->out_path = val;
-        } else if ((m = BC_ARGS_OPT("--interface")) != 0) {
-            if (m < 0)
-                return -1;
-            if (check_iface(val) < 0) {
-                bc_args_error(CMD,
-                              "--interface: '%s' is not 1..15 characters without white "
-                              "space",
-                              val);
-                return -1;
-            }
-            a->iface = val;
-        } else if ((m = BC_ARGS_OPT("--start-epoch-s")) != 0) {
-            if (opt_number(m, "--start-epoch-s", val, 0.0, 9999999999.0, &a->start_epoch_s) < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--period-ms")) != 0) {
-            if (opt_number(m, "--period-ms", val, 1.0, 1000.0, &a->period_ms) < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--start-m")) != 0) {
-            if (opt_number(m, "--start-m", val, -1e9, 1e9, &a->start_m) < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--cruise-s")) != 0) {
-            if (opt_number(m, "--cruise-s", val, 0.0, 3600.0, &a->cruise_s) < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--over-m")) != 0) {
-            if (opt_number(m, "--over-m", val, 0.0, 10000.0, &a->over_m) < 0)
-                return -1;
-            a->have_over = 1;
-        } else if ((m = BC_ARGS_OPT("--under-m")) != 0) {
-            if (opt_number(m, "--under-m", val, 0.0, 10000.0, &a->under_m) < 0)
-                return -1;
-            a->have_under = 1;
-        } else if (strcmp(argv[i], "--dds") == 0) {
-            a->dds = 1;
-        } else if ((m = BC_ARGS_OPT("--train-id")) != 0) {
-            if (m < 0)
-                return -1;
-            size_t n = strlen(val);
-            if (n == 0 || n >= (size_t)BC_DDS_TRAIN_ID_SIZE) {
-                bc_args_error(CMD, "--train-id: '%s' is not 1..%d characters", val,
-                              BC_DDS_TRAIN_ID_SIZE - 1);
-                return -1;
-            }
-            a->train_id = val;
-        } else if ((m = BC_ARGS_OPT("--domain")) != 0) {
-            if (opt_number(m, "--domain", val, 0.0, BC_DDS_DOMAIN_MAX, &a->domain) < 0)
-                return -1;
-            if (a->domain != floor(a->domain)) {
-                bc_args_error(CMD, "--domain: '%s' is not an integer", val);
-                return -1;
-            }
-        } else if ((m = BC_ARGS_OPT("--speed")) != 0) {
-            if (opt_number(m, "--speed", val, 0.01, 1000.0, &a->speed) < 0)
-                return -1;
-        } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
-            bc_args_error(CMD, "unknown argument '%s' (try 'bcurve feed --help')", argv[i]);
-            return -1;
-        } else if (a->run_path) {
-            bc_args_error(CMD, "one run only: '%s' after '%s'", argv[i], a->run_path);
-            return -1;
-        } else {
-            a->run_path = argv[i];
-        }
-    }
-    if (!a->run_path || (!a->out_path && !a->dds) || (a->out_path && !a->dbc_path)) {
-        bc_args_error(CMD, "RUN.csv and --dbc with --out, or --dds, are required (try 'bcurve "
-                           "feed --help')");
-        return -1;
-    }
-    if (a->out_path && a->dds && strcmp(a->out_path, "-") == 0) {
-        bc_args_error(CMD, "--dds with --out '-': write the log to a file");
-        return -1;
-    }
-    return 0;
 }
 
 /* The measured samples of one column, NaN rows left out, with a cursor for
@@ -621,38 +575,30 @@ static int print_summary(const feed_args *a, const bc_measured_run *run, const w
 }
 
 /* The candump log of --out ('-': standard output). Returns 0 or -1 (error
- * printed, a partial log removed). */
+ * printed; a partial log is never left in place, and nothing is removed
+ * that this command did not create: bc_out). */
 static int write_candump(const feed_args *a, const bc_bcframes *bf, feed *f, writer *w,
                          int64_t first_us, int64_t period_us, uint64_t periods)
 {
-    int to_stdout = strcmp(a->out_path, "-") == 0;
-    FILE *out = to_stdout ? stdout : fopen(a->out_path, "w");
-    if (!out) {
-        bc_args_error(CMD, "--out: cannot write '%s': %s", a->out_path, strerror(errno));
+    bc_out out;
+    if (bc_out_open(&out, CMD, "--out", a->out_path) < 0)
         return -1;
-    }
-    w->out = out;
+    w->out = out.f;
     int rc = write_log(a, bf, f, w, first_us, period_us, periods);
-    if (rc == 0 && fflush(out) != 0)
-        rc = -EIO;
-    if (!to_stdout) {
-        if (fclose(out) != 0 && rc == 0)
-            rc = -EIO;
-    }
     if (rc == -EDOM) {
+        bc_out_abort(&out);
         bc_args_error(CMD,
                       "%s: a signal is not a number in the period at %g s (values so "
                       "large that they overflow?)",
                       a->run_path, w->first_nan_tau);
-        if (!to_stdout)
-            remove(a->out_path);
         return -1;
     } else if (rc < 0) {
+        bc_out_abort(&out);
         bc_args_error(CMD, "--out: error writing '%s': %s", a->out_path, strerror(-rc));
-        if (!to_stdout)
-            remove(a->out_path);
         return -1;
     }
+    if (bc_out_close(&out, CMD, "--out") < 0)
+        return -1;
     if (w->saturated > 0)
         fprintf(stderr,
                 "bcurve %s: warning: %llu frames had values outside the DBC's signal ranges, "
@@ -666,9 +612,10 @@ int bc_cmd_feed(int argc, char **argv)
     if (bc_feed_is_replay(argc, argv))
         return bc_feed_replay(argc, argv); /* an existing log (feed_replay.c) */
     feed_args a;
-    int rc = parse_args(argc, argv, &a);
-    if (rc != 0)
-        return rc > 0 ? BC_EXIT_OK : BC_EXIT_USAGE;
+    args_default(&a);
+    int rc = bc_args_parse(&spec, argc, argv, &a);
+    if (rc != BC_ARGS_CONTINUE)
+        return rc;
 
     int exit_code = BC_EXIT_FAILURE;
     char err[BC_MEASURED_ERR_MAX];
@@ -730,6 +677,8 @@ int bc_cmd_feed(int argc, char **argv)
         bc_args_error(CMD, "out of memory");
         goto out;
     }
+    if (!to_stdout && bc_stdout_finish(CMD) < 0)
+        goto out;
     exit_code = BC_EXIT_OK;
 out:
     feed_free(&f);

@@ -5,6 +5,7 @@
 #include <errno.h>
 #include <jansson.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -21,80 +22,10 @@
 /* --check-curve: the curve was not shown to hold at --confidence */
 #define EXIT_NOT_SHOWN 3
 
-static const char help[] =
-    "usage: bcurve montecarlo --train FILE --v0-kmh V --brake emergency|service\n"
-    "                         --runs N --seed S [OPTIONS]\n"
-    "\n"
-    "Simulate N stops of the train described by FILE from V km/h (EN 14531\n"
-    "fixed-step scheme, the train's running resistance and adhesion limit, flat\n"
-    "straight track), each with every braked vehicle's shoe friction drawn from\n"
-    "its friction law's prediction distribution (Student-t with the law's dof),\n"
-    "and its cylinder dead time, build-up time and pressure, its adhesion limit\n"
-    "and the brake pipe's propagation time drawn around the train file's values\n"
-    "(lognormal factors of mean 1; docs/montecarlo.md), and report the\n"
-    "distribution of the stopping distance:\n"
-    "mean, standard deviation (with the mean's standard error), minimum, maximum,\n"
-    "and the quantiles 0.01, 0.05, 0.5, 0.95, 0.99, 0.999 that have at least 5\n"
-    "runs beyond them, each with its distribution-free 95 % interval (order\n"
-    "statistics of ranks N p -/+ 1.96 sqrt(N p (1-p))) and standard error.\n"
-    "Stop i draws from a generator seeded by (S, i) only: the output is the same\n"
-    "for any --threads. Not sampled: mass, load, running resistance, gradient.\n"
-    "\n"
-    "required:\n"
-    "  --train FILE          train file (brakecurve-train/1)\n"
-    "  --v0-kmh V            speed at the brake command, 0 < V <= 500 km/h\n"
-    "  --brake MODE          emergency or service (full service)\n"
-    "  --runs N              number of simulated stops, 2..10000000\n"
-    "  --seed S              generator seed, 0..2^63-1 (decimal)\n"
-    "options:\n"
-    "  --threads N           worker threads, 1..256 (default: the online CPUs);\n"
-    "                        does not change the result\n"
-    "  --correlation R       share 0..1 of a vehicle's friction residual common to\n"
-    "                        all vehicles of one stop (default 1: they deviate\n"
-    "                        together, which matches the spread of the KORAIL\n"
-    "                        campaign; docs/montecarlo.md)\n"
-    "  --sources LIST        quantities to sample, comma-separated from friction,\n"
-    "                        delay, buildup, pressure, adhesion, pipe; 'all'\n"
-    "                        (default) or 'none'\n"
-    "  --SRC-cv X            relative spread 0..1 of source SRC (delay, buildup,\n"
-    "                        pressure, adhesion, pipe; defaults 0.2, 0.125, 0.03,\n"
-    "                        0.1, 0.04); 0 switches it off\n"
-    "  --SRC-correlation R   share 0..1 of its variance common to all vehicles of\n"
-    "                        one stop (delay, buildup, pressure, adhesion;\n"
-    "                        defaults 0.5, 0.5, 0.25, 1)\n"
-    "  --check-curve         check the train's physics-derived braking model at\n"
-    "                        --confidence: estimate the probability that a stop\n"
-    "                        (emergency, no running resistance, as the model\n"
-    "                        states it) is longer than the model's distance from\n"
-    "                        V, with an upper confidence bound; the curve holds\n"
-    "                        when the bound is at most 1 - C\n"
-    "  --confidence C        one of the M_NVEBCL levels 0.5, 0.9, 0.99, ...,\n"
-    "                        0.999999999 (default 0.999999999)\n"
-    "  --method M            auto (default: plain when (1 - C) N >= 50, else\n"
-    "                        importance), plain or importance\n"
-    "  --importance          the same as --method importance\n"
-    "  --pilot-runs N        stops per cross-entropy stage, 100..1000000\n"
-    "                        (default 1000)\n"
-    "  --curve-v-max-kmh V   derive the model on [0, V] (default: --v0-kmh)\n"
-    "  --set KEY=VALUE       override a train-file field by its path, repeatable\n"
-    "  --dt-s DT             integration step, 0.0001..0.1 s (default 0.01)\n"
-    "  --json                print one JSON object (runs, seed, mean_m, sd_m,\n"
-    "                        mean_se_m, min_m, max_m, quantiles_m: probability ->\n"
-    "                        metres, quantile_ci95_m, quantile_se_m, parameters,\n"
-    "                        sources, and check with --check-curve)\n"
-    "  --svg FILE            write a histogram of the distances with the mean and\n"
-    "                        the quantiles marked\n"
-    "  --help                this text\n"
-    "\n"
-    "Exit codes: 0 done (with --check-curve: and the curve holds), 1 train file\n"
-    "unreadable, a friction law that cannot be sampled, no stop, no model or the\n"
-    "SVG not written, 2 wrong arguments, 3 --check-curve could not show that the\n"
-    "curve holds (bound above 1 - C, or importance sampling degenerate).\n";
-
 typedef struct mc_args {
-    const char *train_path, *svg_path;
+    const char *train_path, *svg_path, *csv_path;
     double v0_kmh;
-    int have_v0, have_mode, have_runs, have_seed, json;
+    int json, quiet;
     bc_brake_mode mode;
     long runs;
     unsigned long long seed;
@@ -103,8 +34,9 @@ typedef struct mc_args {
     const char *sets[MAX_SETS];
     size_t n_sets;
     int friction;
+    unsigned mask; /* --sources: bit k source k, bit BC_MC_SOURCES friction */
     bc_mc_source source[BC_MC_SOURCES];
-    int check, have_confidence, level;
+    int check, level;
     double confidence, curve_v_max_kmh;
     bc_mc_check_method method;
     long pilot_runs;
@@ -112,7 +44,7 @@ typedef struct mc_args {
 
 /* --sources LIST: 0, or -1 after a one-line error. Sources not listed are
  * off (cv 0); listed ones keep their spread (default or --SRC-cv). */
-static int parse_sources(const char *val, unsigned *ret_mask)
+static int opt_sources(const char *cmd, const char *option, const char *val, void *args)
 {
     unsigned mask = 0;
     if (strcmp(val, "all") == 0) {
@@ -131,61 +63,217 @@ static int parse_sources(const char *val, unsigned *ret_mask)
                     found = k;
             }
             if (found < 0) {
-                bc_args_error(CMD,
-                              "--sources: '%.*s' in '%s' is not one of friction, delay, buildup, "
+                bc_args_error(cmd,
+                              "%s: '%.*s' in '%s' is not one of friction, delay, buildup, "
                               "pressure, adhesion, pipe, all, none",
-                              (int)len, p, val);
+                              option, (int)len, p, val);
                 return -1;
             }
             mask |= 1u << found;
             p += len + (e ? 1 : 0);
         }
     }
-    *ret_mask = mask;
+    ((mc_args *)args)->mask = mask;
     return 0;
 }
 
-/* --SRC-cv / --SRC-correlation: 1 when argv[*i] was one (value stored), 0
- * if not, -1 after an error. */
-static int parse_source_option(int argc, char **argv, int *i, mc_args *a)
+static int opt_seed(const char *cmd, const char *option, const char *val, void *args)
 {
+    return bc_args_seed(cmd, option, val, &((mc_args *)args)->seed);
+}
+
+/* --confidence C (a fraction, canonical) or --confidence-pct P (percent):
+ * one of the M_NVEBCL levels. */
+static int set_level(const char *cmd, const char *option, const char *val, double fraction,
+                     mc_args *a)
+{
+    if (!(fraction > 0.0 && fraction < 1.0) ||
+        bc_gamma_level_index(100.0 * fraction, &a->level) < 0) {
+        bc_args_error(cmd,
+                      "%s: '%s' is not one of the M_NVEBCL levels 0.5, 0.9, 0.99, ..., "
+                      "0.999999999 (a fraction) or 50, 90, ..., 99.9999999 with --confidence-pct",
+                      option, val);
+        return -1;
+    }
+    a->confidence = fraction;
+    return 0;
+}
+
+static int opt_confidence(const char *cmd, const char *option, const char *val, void *args)
+{
+    double c;
+    if (bc_args_number(cmd, option, val, &c) < 0)
+        return -1;
+    return set_level(cmd, option, val, strcmp(option, "--confidence-pct") == 0 ? c / 100.0 : c,
+                     args);
+}
+
+static int opt_method(const char *cmd, const char *option, const char *val, void *args)
+{
+    mc_args *a = args;
+    if (!val) { /* --importance */
+        a->method = BC_MC_CHECK_IMPORTANCE;
+        return 0;
+    }
+    for (int k = BC_MC_CHECK_AUTO; k <= BC_MC_CHECK_IMPORTANCE; k++) {
+        if (strcmp(val, bc_mc_check_method_name((bc_mc_check_method)k)) == 0) {
+            a->method = (bc_mc_check_method)k;
+            return 0;
+        }
+    }
+    bc_args_error(cmd, "%s: '%s' is not auto, plain or importance", option, val);
+    return -1;
+}
+
+#define F(field) offsetof(mc_args, field)
+#define CV(k, nm)                                                                                  \
+    {                                                                                              \
+        "--" nm "-cv", NULL, BC_OPT_NUM, F(source[k].cv), 0, 0.0, 1.0, BC_OPT_HIDDEN, NULL, "X",   \
+            NULL                                                                                   \
+    }
+#define COR(k, nm)                                                                                 \
+    {                                                                                              \
+        "--" nm "-correlation", NULL, BC_OPT_NUM, F(source[k].correlation), 0, 0.0, 1.0,           \
+            BC_OPT_HIDDEN, NULL, "R", NULL                                                         \
+    }
+static const bc_opt opts[] = {
+    {"--train", NULL, BC_OPT_IN, F(train_path), 0, 0, 0, BC_OPT_REQUIRED, NULL, "FILE",
+     "train file (brakecurve-train/1)"},
+    {"--v0-kmh", NULL, BC_OPT_NUM, F(v0_kmh), 0, 1e-3, 500.0, BC_OPT_REQUIRED, NULL, "V",
+     "speed at the brake command, 0 < V <= 500 km/h"},
+    {"--brake", NULL, BC_OPT_BRAKE, F(mode), 0, 0, 0, BC_OPT_REQUIRED, NULL, "MODE",
+     "emergency or service (full service)"},
+    {"--runs", NULL, BC_OPT_WHOLE, F(runs), 0, 2.0, (double)BC_MC_MAX_RUNS, BC_OPT_REQUIRED, NULL,
+     "N", "number of simulated stops, 2..10000000"},
+    {"--seed", NULL, BC_OPT_FN, 0, 0, 0, 0, BC_OPT_REQUIRED, opt_seed, "S",
+     "generator seed, 0..2^63-1 (decimal)"},
+    {"--threads", NULL, BC_OPT_INT, F(threads), 0, 1.0, (double)BC_MC_MAX_THREADS, 0, NULL, "N",
+     "worker threads, 1..256 (default: the online CPUs);\ndoes not change the result"},
+    {"--correlation", NULL, BC_OPT_NUM, F(correlation), 0, 0.0, 1.0, 0, NULL, "R",
+     "share 0..1 of a vehicle's friction residual common to\nall vehicles of one stop (default 1: "
+     "they deviate\ntogether, which matches the spread of the KORAIL\ncampaign; "
+     "docs/montecarlo.md)"},
+    {"--sources", NULL, BC_OPT_FN, 0, 0, 0, 0, 0, opt_sources, "LIST",
+     "quantities to sample, comma-separated from friction,\ndelay, buildup, pressure, adhesion, "
+     "pipe; 'all'\n(default) or 'none'"},
+    {"--SRC-cv", NULL, BC_OPT_DOC, 0, 0, 0, 0, 0, NULL, "X",
+     "relative spread 0..1 of source SRC (delay, buildup,\npressure, adhesion, pipe; defaults 0.2, "
+     "0.125, 0.03,\n0.1, 0.04); 0 switches it off"},
+    {"--SRC-correlation", NULL, BC_OPT_DOC, 0, 0, 0, 0, 0, NULL, "R",
+     "share 0..1 of its variance common to all vehicles of\none stop (delay, buildup, pressure, "
+     "adhesion;\ndefaults 0.5, 0.5, 0.25, 1)"},
+    CV(BC_MC_DELAY, "delay"),
+    CV(BC_MC_BUILDUP, "buildup"),
+    CV(BC_MC_PRESSURE, "pressure"),
+    CV(BC_MC_ADHESION, "adhesion"),
+    CV(BC_MC_PIPE, "pipe"),
+    COR(BC_MC_DELAY, "delay"),
+    COR(BC_MC_BUILDUP, "buildup"),
+    COR(BC_MC_PRESSURE, "pressure"),
+    COR(BC_MC_ADHESION, "adhesion"),
+    {"--check-curve", NULL, BC_OPT_FLAG, F(check), 0, 0, 0, 0, NULL, NULL,
+     "check the train's physics-derived braking model at\n--confidence: estimate the probability "
+     "that a stop\n(emergency, no running resistance, as the model\nstates it) is longer than the "
+     "model's distance from\nV, with an upper confidence bound; the curve holds\nwhen the bound is "
+     "at most 1 - C"},
+    {"--confidence", NULL, BC_OPT_FN, 0, 0, 0, 0, 0, opt_confidence, "C",
+     "a fraction, one of the M_NVEBCL levels 0.5, 0.9,\n0.99, ..., 0.999999999 (default "
+     "0.999999999)"},
+    {"--confidence-pct", NULL, BC_OPT_FN, 0, 0, 0, 0, 0, opt_confidence, "P",
+     "the same level in percent: 50, 90, 99, ..., 99.9999999"},
+    {"--method", NULL, BC_OPT_FN, 0, 0, 0, 0, 0, opt_method, "M",
+     "auto (default: plain when (1 - C) N >= 50, else\nimportance), plain or importance"},
+    {"--importance", NULL, BC_OPT_FN, 0, 0, 0, 0, BC_OPT_NOVALUE, opt_method, NULL,
+     "the same as --method importance"},
+    {"--pilot-runs", NULL, BC_OPT_WHOLE, F(pilot_runs), 0, 100.0, 1e6, 0, NULL, "N",
+     "stops per cross-entropy stage, 100..1000000\n(default 1000)"},
+    {"--curve-v-max-kmh", NULL, BC_OPT_NUM, F(curve_v_max_kmh), 0, 1e-3, 500.0, 0, NULL, "V",
+     "derive the model on [0, V] (default: --v0-kmh)"},
+    {"--set", NULL, BC_OPT_SET, F(sets), F(n_sets), 0, MAX_SETS, 0, NULL, "KEY=VALUE",
+     "override a train-file field by its path, repeatable"},
+    {"--dt-s", NULL, BC_OPT_NUM, F(dt_s), 0, 1e-4, 0.1, 0, NULL, "DT",
+     "integration step, 0.0001..0.1 s (default 0.01)"},
+    {"--json", NULL, BC_OPT_FLAG, F(json), 0, 0, 0, 0, NULL, NULL,
+     "print one JSON object (format brakecurve-montecarlo/1:\nruns, seed, mean_m, sd_m, "
+     "mean_se_m, min_m, max_m,\nquantiles_m: probability -> metres, quantile_ci95_m,\n"
+     "quantile_se_m, parameters, sources, and check with\n--check-curve)"},
+    {"--svg", NULL, BC_OPT_OUT, F(svg_path), 0, 0, 0, 0, NULL, "FILE",
+     "write a histogram of the distances with the mean and\nthe quantiles marked ('-': standard "
+     "output)"},
+    {"--csv", NULL, BC_OPT_OUT, F(csv_path), 0, 0, 0, 0, NULL, "FILE",
+     "write the individual stops, one row per stop (run,\nstream, stop_distance_m, stop_time_s "
+     "and the sampled\nfactors; docs/formats.md; '-': standard output)"},
+    {"--quiet", NULL, BC_OPT_FLAG, F(quiet), 0, 0, 0, 0, NULL, NULL,
+     "no progress on stderr (shown only when it is a terminal)"},
+};
+#undef CV
+#undef COR
+#undef F
+
+static int check_args(const char *cmd, void *args, unsigned long long given);
+
+static const bc_cmd_spec spec = {
+    CMD,
+    "usage: bcurve montecarlo --train FILE --v0-kmh V --brake emergency|service\n"
+    "                         --runs N --seed S [OPTIONS]\n",
+    "Simulate N stops of the train described by FILE from V km/h (EN 14531\n"
+    "fixed-step scheme, the train's running resistance and adhesion limit, flat\n"
+    "straight track), each with every braked vehicle's shoe friction drawn from\n"
+    "its friction law's prediction distribution (Student-t with the law's dof),\n"
+    "and its cylinder dead time, build-up time and pressure, its adhesion limit\n"
+    "and the brake pipe's propagation time drawn around the train file's values\n"
+    "(lognormal factors of mean 1; docs/montecarlo.md), and report the\n"
+    "distribution of the stopping distance:\n"
+    "mean, standard deviation (with the mean's standard error), minimum, maximum,\n"
+    "and the quantiles 0.01, 0.05, 0.5, 0.95, 0.99, 0.999 that have at least 5\n"
+    "runs beyond them, each with its distribution-free 95 % interval (order\n"
+    "statistics of ranks N p -/+ 1.96 sqrt(N p (1-p))) and standard error.\n"
+    "Stop i draws from a generator seeded by (S, i) only: the output is the same\n"
+    "for any --threads. Not sampled: mass, load, running resistance, gradient.\n",
+    opts,
+    sizeof opts / sizeof opts[0],
+    NULL,
+    check_args,
+    "Exit codes: 0 done (with --check-curve: and the curve holds), 1 train file\n"
+    "unreadable, a friction law that cannot be sampled, no stop, no model or an\n"
+    "output not written, 2 wrong arguments, 3 --check-curve could not show that the\n"
+    "curve holds (bound above 1 - C, or importance sampling degenerate).\n",
+};
+
+static int check_args(const char *cmd, void *args, unsigned long long given)
+{
+    mc_args *a = args;
+    a->friction = (a->mask >> BC_MC_SOURCES) & 1u;
     for (int k = 0; k < BC_MC_SOURCES; k++) {
-        char opt[48];
-        const char *val = NULL;
-        const char *nm = bc_mc_source_name((bc_mc_source_kind)k);
-        snprintf(opt, sizeof opt, "--%s-cv", nm);
-        int m = bc_args_match(CMD, argc, argv, i, opt, &val);
-        if (m != 0)
-            return m < 0 || bc_args_number_in(CMD, opt, val, 0.0, 1.0, &a->source[k].cv) < 0 ? -1
-                                                                                             : 1;
-        if (k == BC_MC_PIPE)
-            continue;
-        snprintf(opt, sizeof opt, "--%s-correlation", nm);
-        m = bc_args_match(CMD, argc, argv, i, opt, &val);
-        if (m != 0)
-            return m < 0 ||
-                           bc_args_number_in(CMD, opt, val, 0.0, 1.0, &a->source[k].correlation) < 0
-                       ? -1
-                       : 1;
+        if (!((a->mask >> k) & 1u))
+            a->source[k].cv = 0.0;
+    }
+    if (a->check && a->mode != BC_BRAKE_EMERGENCY) {
+        bc_args_error(cmd, "--check-curve: the derived model bounds emergency stops; use "
+                           "--brake emergency");
+        return -1;
+    }
+    if (a->check && a->curve_v_max_kmh > 0.0 && a->curve_v_max_kmh < a->v0_kmh) {
+        bc_args_error(cmd, "--curve-v-max-kmh: %g is below --v0-kmh %g", a->curve_v_max_kmh,
+                      a->v0_kmh);
+        return -1;
+    }
+    int have_confidence = bc_args_given(&spec, given, "--confidence") ||
+                          bc_args_given(&spec, given, "--confidence-pct");
+    if (!a->check && (have_confidence || a->method != BC_MC_CHECK_AUTO)) {
+        bc_args_error(cmd, "--confidence, --method and --importance need --check-curve");
+        return -1;
+    }
+    int outs = (a->svg_path && strcmp(a->svg_path, "-") == 0) +
+               (a->csv_path && strcmp(a->csv_path, "-") == 0);
+    if (outs > 1 || (outs == 1 && a->json)) {
+        bc_args_error(cmd, "one output only on standard output ('-' with --svg, --csv, --json)");
+        return -1;
     }
     return 0;
 }
 
-static int parse_seed(const char *val, unsigned long long *ret)
-{
-    char *end;
-    if (!val[0] || val[0] == '-' || val[0] == '+')
-        return -1;
-    errno = 0;
-    unsigned long long s = strtoull(val, &end, 10);
-    if (errno || *end || s > 9223372036854775807ull)
-        return -1;
-    *ret = s;
-    return 0;
-}
-
-/* Returns 0 to go on, 1 after --help, -1 on a usage error (already printed). */
-static int parse_args(int argc, char **argv, mc_args *a)
+static void args_default(mc_args *a)
 {
     memset(a, 0, sizeof *a);
     long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
@@ -202,145 +290,14 @@ static int parse_args(int argc, char **argv, mc_args *a)
     a->confidence = 0.999999999;
     a->method = cdef.method;
     a->pilot_runs = cdef.pilot_runs;
-    unsigned mask = (1u << (BC_MC_SOURCES + 1)) - 1u;
-    for (int i = 1; i < argc; i++) {
-        const char *val = NULL;
-        int m;
-        if (bc_args_is_help(argv[i])) {
-            fputs(help, stdout);
-            return 1;
-        }
-        if (strcmp(argv[i], "--json") == 0) {
-            a->json = 1;
-        } else if (strcmp(argv[i], "--check-curve") == 0) {
-            a->check = 1;
-        } else if (strcmp(argv[i], "--importance") == 0) {
-            a->method = BC_MC_CHECK_IMPORTANCE;
-        } else if ((m = parse_source_option(argc, argv, &i, a)) != 0) {
-            if (m < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--sources")) != 0) {
-            if (m < 0 || parse_sources(val, &mask) < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--confidence")) != 0) {
-            if (m < 0 || bc_args_number(CMD, "--confidence", val, &a->confidence) < 0)
-                return -1;
-            if (!(a->confidence > 0.0 && a->confidence < 1.0) ||
-                bc_gamma_level_index(100.0 * a->confidence, &a->level) < 0) {
-                bc_args_error(CMD,
-                              "--confidence: '%s' is not one of the M_NVEBCL levels 0.5, 0.9, "
-                              "0.99, ..., 0.999999999 (a fraction)",
-                              val);
-                return -1;
-            }
-            a->have_confidence = 1;
-        } else if ((m = BC_ARGS_OPT("--method")) != 0) {
-            if (m < 0)
-                return -1;
-            int found = 0;
-            for (int k = BC_MC_CHECK_AUTO; k <= BC_MC_CHECK_IMPORTANCE && !found; k++) {
-                if (strcmp(val, bc_mc_check_method_name((bc_mc_check_method)k)) == 0) {
-                    a->method = (bc_mc_check_method)k;
-                    found = 1;
-                }
-            }
-            if (!found) {
-                bc_args_error(CMD, "--method: '%s' is not auto, plain or importance", val);
-                return -1;
-            }
-        } else if ((m = BC_ARGS_OPT("--pilot-runs")) != 0) {
-            if (m < 0 || bc_args_whole_in(CMD, "--pilot-runs", val, 100.0, 1e6, &a->pilot_runs) < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--curve-v-max-kmh")) != 0) {
-            if (m < 0 || bc_args_number_in(CMD, "--curve-v-max-kmh", val, 1e-3, 500.0,
-                                           &a->curve_v_max_kmh) < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--train")) != 0) {
-            if (m < 0)
-                return -1;
-            a->train_path = val;
-        } else if ((m = BC_ARGS_OPT("--v0-kmh")) != 0) {
-            if (m < 0 || bc_args_number_in(CMD, "--v0-kmh", val, 1e-3, 500.0, &a->v0_kmh) < 0)
-                return -1;
-            a->have_v0 = 1;
-        } else if ((m = BC_ARGS_OPT("--brake")) != 0) {
-            int mode;
-            if (m < 0 || bc_args_brake_mode(CMD, "--brake", val, &mode) < 0)
-                return -1;
-            a->mode = (bc_brake_mode)mode;
-            a->have_mode = 1;
-        } else if ((m = BC_ARGS_OPT("--runs")) != 0) {
-            if (m < 0 ||
-                bc_args_whole_in(CMD, "--runs", val, 2.0, (double)BC_MC_MAX_RUNS, &a->runs) < 0)
-                return -1;
-            a->have_runs = 1;
-        } else if ((m = BC_ARGS_OPT("--seed")) != 0) {
-            if (m < 0)
-                return -1;
-            if (parse_seed(val, &a->seed) < 0) {
-                bc_args_error(CMD, "--seed: '%s' is not a whole number 0..2^63-1", val);
-                return -1;
-            }
-            a->have_seed = 1;
-        } else if ((m = BC_ARGS_OPT("--threads")) != 0) {
-            long th;
-            if (m < 0 ||
-                bc_args_whole_in(CMD, "--threads", val, 1.0, (double)BC_MC_MAX_THREADS, &th) < 0)
-                return -1;
-            a->threads = (int)th;
-        } else if ((m = BC_ARGS_OPT("--correlation")) != 0) {
-            if (m < 0 ||
-                bc_args_number_in(CMD, "--correlation", val, 0.0, 1.0, &a->correlation) < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--dt-s")) != 0) {
-            if (m < 0 || bc_args_number_in(CMD, "--dt-s", val, 1e-4, 0.1, &a->dt_s) < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--svg")) != 0) {
-            if (m < 0)
-                return -1;
-            a->svg_path = val;
-        } else if ((m = BC_ARGS_OPT("--set")) != 0) {
-            if (m < 0 || bc_args_set(CMD, "--set", val, a->sets, &a->n_sets, MAX_SETS) < 0)
-                return -1;
-        } else {
-            bc_args_error(CMD, "unknown argument '%s' (try 'bcurve montecarlo --help')", argv[i]);
-            return -1;
-        }
-    }
-    if (!a->train_path || !a->have_v0 || !a->have_mode || !a->have_runs || !a->have_seed) {
-        bc_args_error(CMD, "--train, --v0-kmh, --brake, --runs and --seed are required");
-        return -1;
-    }
-    a->friction = (mask >> BC_MC_SOURCES) & 1u;
-    for (int k = 0; k < BC_MC_SOURCES; k++) {
-        if (!((mask >> k) & 1u))
-            a->source[k].cv = 0.0;
-    }
-    if (a->check && a->mode != BC_BRAKE_EMERGENCY) {
-        bc_args_error(CMD, "--check-curve: the derived model bounds emergency stops; use "
-                           "--brake emergency");
-        return -1;
-    }
-    if (a->check && a->curve_v_max_kmh > 0.0 && a->curve_v_max_kmh < a->v0_kmh) {
-        bc_args_error(CMD, "--curve-v-max-kmh: %g is below --v0-kmh %g", a->curve_v_max_kmh,
-                      a->v0_kmh);
-        return -1;
-    }
-    if (!a->check && (a->have_confidence || a->method != BC_MC_CHECK_AUTO)) {
-        bc_args_error(CMD, "--confidence, --method and --importance need --check-curve");
-        return -1;
-    }
-    return 0;
+    a->mask = (1u << (BC_MC_SOURCES + 1)) - 1u;
 }
 
 /* Histogram: about sqrt(N) bins (10..60) over [min, max], the mean (solid)
  * and every reported quantile (dashed) marked and labelled. */
-static int write_svg(const char *path, const mc_args *a, const bc_train *t, const double *d,
-                     const bc_mc_result *r)
+static void write_svg(FILE *f, const mc_args *a, const bc_train *t, const double *d,
+                      const bc_mc_result *r)
 {
-    FILE *f = fopen(path, "w");
-    if (!f)
-        return -errno;
     enum { W = 800, H = 480, L = 70, R = 20, T = 50, B = 60, MAXB = 60 };
     int nb = (int)sqrt((double)r->n_runs);
     nb = nb < 10 ? 10 : (nb > MAXB ? MAXB : nb);
@@ -410,7 +367,25 @@ static int write_svg(const char *path, const mc_args *a, const bc_train *t, cons
     fputs("</svg>\n", f);
 #undef XS
 #undef YS
-    return fclose(f) == 0 ? 0 : -EIO;
+}
+
+/* --csv: one row per stop (docs/formats.md "Monte Carlo stops"). */
+static void write_csv(FILE *f, const mc_args *a, const bc_train *t, const bc_mc_stop *st, long n)
+{
+    fprintf(f,
+            "# brakecurve montecarlo stops v1\n# train=%s brake=%s v0_kmh=%g runs=%ld seed=%llu\n",
+            t->name, bc_brake_mode_name(a->mode), a->v0_kmh, n, a->seed);
+    fputs("run,stream_seed,stop_distance_m,stop_time_s,friction_z0", f);
+    for (int k = 0; k < BC_MC_SOURCES; k++)
+        fprintf(f, ",%s_factor", bc_mc_source_name((bc_mc_source_kind)k));
+    fputc('\n', f);
+    for (long i = 0; i < n; i++) {
+        fprintf(f, "%ld,%llu,%.9g,%.9g,%.9g", st[i].run, (unsigned long long)st[i].stream_seed,
+                st[i].distance_m, st[i].time_s, st[i].friction_z0);
+        for (int k = 0; k < BC_MC_SOURCES; k++)
+            fprintf(f, ",%.9g", st[i].factor[k]);
+        fputc('\n', f);
+    }
 }
 
 static json_t *sources_json(const mc_args *a)
@@ -522,14 +497,17 @@ static void print_check(const bc_mc_check *c)
 int bc_cmd_montecarlo(int argc, char **argv)
 {
     mc_args a;
-    int rc = parse_args(argc, argv, &a);
-    if (rc != 0)
-        return rc > 0 ? BC_EXIT_OK : BC_EXIT_USAGE;
+    args_default(&a);
+    int rc = bc_args_parse(&spec, argc, argv, &a);
+    if (rc != BC_ARGS_CONTINUE)
+        return rc;
     char err[512];
     int exit_code = BC_EXIT_FAILURE;
+    bc_out svg = {NULL, NULL, "", 0}, csv = {NULL, NULL, "", 0};
     bc_train *t = malloc(sizeof *t);
     double *d = malloc((size_t)a.runs * sizeof *d);
-    if (!t || !d) {
+    bc_mc_stop *stops = a.csv_path ? malloc((size_t)a.runs * sizeof *stops) : NULL;
+    if (!t || !d || (a.csv_path && !stops)) {
         bc_args_error(CMD, "out of memory");
         goto out;
     }
@@ -538,6 +516,8 @@ int bc_cmd_montecarlo(int argc, char **argv)
         bc_args_error(CMD, "%s", err);
         goto out;
     }
+    bc_progress prog;
+    bc_progress_init(&prog, CMD, "stops", a.quiet, 0);
     bc_mc_params p;
     bc_mc_params_default(&p);
     p.mode = a.mode;
@@ -549,9 +529,11 @@ int bc_cmd_montecarlo(int argc, char **argv)
     p.dt_s = a.dt_s;
     p.friction = a.friction;
     memcpy(p.source, a.source, sizeof p.source);
+    p.progress = bc_progress_cb;
+    p.progress_ctx = &prog;
     bc_mc_result r;
     bc_mc_check c;
-    rc = bc_mc_run(t, &p, d, &r);
+    rc = bc_mc_run_stops(t, &p, stops, d, &r);
     if (rc == 0 && a.check) {
         bc_mc_check_params cp;
         bc_mc_check_params_default(&cp);
@@ -561,6 +543,7 @@ int bc_cmd_montecarlo(int argc, char **argv)
         cp.curve_v_max_mps = bc_kmh_to_mps(a.curve_v_max_kmh);
         rc = bc_mc_check_curve(t, &p, &cp, &c);
         if (rc == -EDOM) {
+            bc_progress_end(&prog);
             bc_args_error(CMD,
                           "%s: no gamma model can be derived from the friction (-EDOM: "
                           "adhesion reached at mean friction or no deceleration)",
@@ -568,6 +551,7 @@ int bc_cmd_montecarlo(int argc, char **argv)
             goto out;
         }
     }
+    bc_progress_end(&prog);
     if (rc == -ENOTSUP) {
         bc_args_error(CMD,
                       "%s: a friction law with intervals by instantaneous speed cannot be "
@@ -581,16 +565,30 @@ int bc_cmd_montecarlo(int argc, char **argv)
         bc_args_error(CMD, "simulation failed: %s", strerror(-rc));
         goto out;
     }
-    if (a.svg_path && (rc = write_svg(a.svg_path, &a, t, d, &r)) < 0) {
-        bc_args_error(CMD, "--svg: cannot write '%s': %s", a.svg_path, strerror(-rc));
-        goto out;
+    if (a.svg_path) {
+        if (bc_out_open(&svg, CMD, "--svg", a.svg_path) < 0)
+            goto out;
+        write_svg(svg.f, &a, t, d, &r);
+        if (bc_out_close(&svg, CMD, "--svg") < 0)
+            goto out;
     }
+    if (a.csv_path) {
+        if (bc_out_open(&csv, CMD, "--csv", a.csv_path) < 0)
+            goto out;
+        write_csv(csv.f, &a, t, stops, r.n_runs);
+        if (bc_out_close(&csv, CMD, "--csv") < 0)
+            goto out;
+    }
+    exit_code = a.check && !c.holds ? EXIT_NOT_SHOWN : BC_EXIT_OK;
+    if (svg.to_stdout || csv.to_stdout)
+        goto out; /* that file is the output */
     if (a.json) {
         json_t *o = result_json(&a, t, &r, a.check ? &c : NULL);
         char *text = json_dumps(o, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(10));
         json_decref(o);
         if (!text) {
             bc_args_error(CMD, "out of memory");
+            exit_code = BC_EXIT_FAILURE;
             goto out;
         }
         puts(text);
@@ -600,8 +598,12 @@ int bc_cmd_montecarlo(int argc, char **argv)
         if (a.check)
             print_check(&c);
     }
-    exit_code = a.check && !c.holds ? EXIT_NOT_SHOWN : BC_EXIT_OK;
+    if (bc_stdout_finish(CMD) < 0)
+        exit_code = BC_EXIT_FAILURE;
 out:
+    bc_out_abort(&svg);
+    bc_out_abort(&csv);
+    free(stops);
     free(d);
     free(t);
     return exit_code;

@@ -4,6 +4,7 @@
 #include <errno.h>
 #include <jansson.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -16,52 +17,10 @@
 #define CMD "stop"
 #define MAX_SETS 64
 
-static const char help[] =
-    "usage: bcurve stop --train FILE --v0-kmh V --brake emergency|service [OPTIONS]\n"
-    "\n"
-    "Simulate one stop of the train described by FILE (docs/train-file.md) with\n"
-    "the EN 14531 fixed-step scheme and print one JSON object: stop_distance_m,\n"
-    "stop_time_s, mean_deceleration_mps2 (v0^2 / 2s), the EN 14531 response times\n"
-    "t_a_s, t_ae_s, t_e_s of the brake-force build-up, adhesion_limited, and every\n"
-    "parameter actually used.\n"
-    "\n"
-    "required:\n"
-    "  --train FILE              train file (brakecurve-train/1)\n"
-    "  --v0-kmh V                speed at the brake command, 0 < V <= 500 km/h\n"
-    "  --brake MODE              emergency or service\n"
-    "options:\n"
-    "  --demand D                service brake demand, 0 < D <= 1 (default 1 = full\n"
-    "                            service); not allowed with emergency\n"
-    "  --gradient-permille G     track gradient, uphill positive, -100..100 (default 0)\n"
-    "  --curve-radius-m R        curve radius for curve resistance, 0 = straight (default)\n"
-    "  --adhesion-model NAME     none, bochet, italian, zhang, chinese-diesel,\n"
-    "                            chinese-electric, german, japanese, renfe\n"
-    "                            (default: the train file's)\n"
-    "  --adhesion-mu0 M          standstill adhesion 0 < M <= 1 (default: the train\n"
-    "                            file's, else the model's own)\n"
-    "  --friction BOUND          mean, ci-low, ci-high, pi-low, pi-high (default mean);\n"
-    "                            bounds need statistical friction laws\n"
-    "  --confidence C            two-sided level of the CI/PI bounds, 0 < C < 1\n"
-    "                            (default 0.95)\n"
-    "  --scale-brake-gain F      multiply every vehicle's brake force gain (default 1)\n"
-    "  --scale-friction F        multiply every shoe friction (default 1)\n"
-    "  --set KEY=VALUE           override a train-file field by its path, repeatable\n"
-    "                            (e.g. vehicles[0].mass_kg=32000; see docs/train-file.md)\n"
-    "  --dt-s DT                 integration step, 0.0001..0.1 s (default 0.01)\n"
-    "  --t-max-s T               give up when not stopped after T s (default 600)\n"
-    "  --trace FILE.csv          write the time history as a measured-run CSV v1\n"
-    "                            (p_bc_bar: first braked vehicle; extra columns\n"
-    "                            p_bc_tail_bar and brake_force_n)\n"
-    "  --help                    this text\n"
-    "\n"
-    "Exit codes: 0 stopped, 1 train file unreadable or no stop within --t-max-s,\n"
-    "2 wrong arguments.\n";
-
 typedef struct stop_args {
     const char *train_path;
     const char *trace_path;
     double v0_kmh;
-    int have_v0, have_mode, have_demand;
     bc_brake_mode mode;
     double demand;
     double grad_permille, curve_radius_m;
@@ -73,8 +32,97 @@ typedef struct stop_args {
     size_t n_sets;
 } stop_args;
 
-/* Returns 0 to go on, 1 after --help, -1 on a usage error (already printed). */
-static int parse_args(int argc, char **argv, stop_args *a)
+static int opt_adhesion_model(const char *cmd, const char *option, const char *val, void *args)
+{
+    bc_adhesion_model am;
+    if (bc_adhesion_model_from_name(val, &am) < 0) {
+        bc_args_error(cmd, "%s: unknown model '%s'", option, val);
+        return -1;
+    }
+    ((stop_args *)args)->adhesion_model = val;
+    return 0;
+}
+
+static int opt_friction(const char *cmd, const char *option, const char *val, void *args)
+{
+    if (bc_friction_bound_from_name(val, &((stop_args *)args)->friction) < 0) {
+        bc_args_error(cmd, "%s: '%s' is not mean, ci-low, ci-high, pi-low or pi-high", option, val);
+        return -1;
+    }
+    return 0;
+}
+
+#define F(field) offsetof(stop_args, field)
+static const bc_opt opts[] = {
+    {"--train", NULL, BC_OPT_IN, F(train_path), 0, 0, 0, BC_OPT_REQUIRED, NULL, "FILE",
+     "train file (brakecurve-train/1)"},
+    {"--v0-kmh", NULL, BC_OPT_NUM, F(v0_kmh), 0, 1e-3, 500.0, BC_OPT_REQUIRED, NULL, "V",
+     "speed at the brake command, 0 < V <= 500 km/h"},
+    {"--brake", NULL, BC_OPT_BRAKE, F(mode), 0, 0, 0, BC_OPT_REQUIRED, NULL, "MODE",
+     "emergency or service"},
+    {"--demand", NULL, BC_OPT_NUM, F(demand), 0, 0.0, 1.0, BC_OPT_LO_OPEN, NULL, "D",
+     "service brake demand, 0 < D <= 1 (default 1 = full\nservice); not allowed with emergency"},
+    {"--gradient-permille", NULL, BC_OPT_NUM, F(grad_permille), 0, -100.0, 100.0, 0, NULL, "G",
+     "track gradient, uphill positive, -100..100 (default 0)"},
+    {"--curve-radius-m", NULL, BC_OPT_NUM, F(curve_radius_m), 0, 0.0, 1e6, 0, NULL, "R",
+     "curve radius for curve resistance, 0 = straight (default)"},
+    {"--adhesion-model", NULL, BC_OPT_FN, 0, 0, 0, 0, 0, opt_adhesion_model, "NAME",
+     "none, bochet, italian, zhang, chinese-diesel,\nchinese-electric, german, japanese, renfe\n"
+     "(default: the train file's)"},
+    {"--adhesion-mu0", NULL, BC_OPT_NUM, F(adhesion_mu0), 0, 1e-6, 1.0, 0, NULL, "M",
+     "standstill adhesion 0 < M <= 1 (default: the train\nfile's, else the model's own)"},
+    {"--friction", NULL, BC_OPT_FN, 0, 0, 0, 0, 0, opt_friction, "BOUND",
+     "mean, ci-low, ci-high, pi-low, pi-high (default mean);\n"
+     "bounds need statistical friction laws"},
+    {"--confidence", NULL, BC_OPT_NUM, F(confidence), 0, 1e-6, 1.0 - 1e-9, 0, NULL, "C",
+     "two-sided level of the CI/PI bounds, a fraction\n0 < C < 1 (default 0.95)"},
+    {"--scale-brake-gain", NULL, BC_OPT_NUM, F(scale_gain), 0, 0.0, 10.0, 0, NULL, "F",
+     "multiply every vehicle's brake force gain (default 1)"},
+    {"--scale-friction", NULL, BC_OPT_NUM, F(scale_friction), 0, 0.0, 10.0, 0, NULL, "F",
+     "multiply every shoe friction (default 1)"},
+    {"--set", NULL, BC_OPT_SET, F(sets), F(n_sets), 0, MAX_SETS, 0, NULL, "KEY=VALUE",
+     "override a train-file field by its path, repeatable\n"
+     "(e.g. vehicles[0].mass_kg=32000; see docs/train-file.md)"},
+    {"--dt-s", NULL, BC_OPT_NUM, F(dt_s), 0, 1e-4, 0.1, 0, NULL, "DT",
+     "integration step, 0.0001..0.1 s (default 0.01)"},
+    {"--t-max-s", NULL, BC_OPT_NUM, F(t_max_s), 0, 1.0, 36000.0, 0, NULL, "T",
+     "give up when not stopped after T s (default 600)"},
+    {"--trace", NULL, BC_OPT_OUT, F(trace_path), 0, 0, 0, 0, NULL, "FILE.csv",
+     "write the time history as a measured-run CSV v1\n(docs/formats.md; p_bc_bar: first braked "
+     "vehicle;\nextra columns p_bc_tail_bar and brake_force_n;\n'-': standard output, instead of "
+     "the JSON object)"},
+};
+#undef F
+
+static int check_args(const char *cmd, void *args, unsigned long long given);
+
+static const bc_cmd_spec spec = {
+    CMD,
+    "usage: bcurve stop --train FILE --v0-kmh V --brake emergency|service [OPTIONS]\n",
+    "Simulate one stop of the train described by FILE (docs/train-file.md) with\n"
+    "the EN 14531 fixed-step scheme and print one JSON object (format\n"
+    "brakecurve-stop/1): stop_distance_m, stop_time_s, mean_deceleration_mps2\n"
+    "(v0^2 / 2s), the EN 14531 response times t_a_s, t_ae_s, t_e_s of the\n"
+    "brake-force build-up, adhesion_limited, and every parameter actually used.\n",
+    opts,
+    sizeof opts / sizeof opts[0],
+    NULL,
+    check_args,
+    "Exit codes: 0 stopped, 1 train file unreadable, no stop within --t-max-s or\n"
+    "an output not written, 2 wrong arguments.\n",
+};
+
+static int check_args(const char *cmd, void *args, unsigned long long given)
+{
+    const stop_args *a = args;
+    if (bc_args_given(&spec, given, "--demand") && a->mode == BC_BRAKE_EMERGENCY) {
+        bc_args_error(cmd, "--demand applies to service braking only");
+        return -1;
+    }
+    return 0;
+}
+
+static void args_default(stop_args *a)
 {
     memset(a, 0, sizeof *a);
     a->demand = 1.0;
@@ -85,105 +133,6 @@ static int parse_args(int argc, char **argv, stop_args *a)
     a->scale_friction = 1.0;
     a->dt_s = 0.01;
     a->t_max_s = 600.0;
-    for (int i = 1; i < argc; i++) {
-        const char *val = NULL;
-        int m;
-        if (bc_args_is_help(argv[i])) {
-            fputs(help, stdout);
-            return 1;
-        }
-        if ((m = BC_ARGS_OPT("--train")) != 0) {
-            if (m < 0)
-                return -1;
-            a->train_path = val;
-        } else if ((m = BC_ARGS_OPT("--v0-kmh")) != 0) {
-            if (m < 0 || bc_args_number_in(CMD, "--v0-kmh", val, 1e-3, 500.0, &a->v0_kmh) < 0)
-                return -1;
-            a->have_v0 = 1;
-        } else if ((m = BC_ARGS_OPT("--brake")) != 0) {
-            int mode;
-            if (m < 0 || bc_args_brake_mode(CMD, "--brake", val, &mode) < 0)
-                return -1;
-            a->mode = (bc_brake_mode)mode;
-            a->have_mode = 1;
-        } else if ((m = BC_ARGS_OPT("--demand")) != 0) {
-            if (m < 0 || bc_args_number_in(CMD, "--demand", val, 0.0, 1.0, &a->demand) < 0)
-                return -1;
-            if (a->demand <= 0.0) {
-                bc_args_error(CMD, "--demand: %s must be greater than 0", val);
-                return -1;
-            }
-            a->have_demand = 1;
-        } else if ((m = BC_ARGS_OPT("--gradient-permille")) != 0) {
-            if (m < 0 || bc_args_number_in(CMD, "--gradient-permille", val, -100.0, 100.0,
-                                           &a->grad_permille) < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--curve-radius-m")) != 0) {
-            if (m < 0 ||
-                bc_args_number_in(CMD, "--curve-radius-m", val, 0.0, 1e6, &a->curve_radius_m) < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--adhesion-model")) != 0) {
-            bc_adhesion_model am;
-            if (m < 0)
-                return -1;
-            if (bc_adhesion_model_from_name(val, &am) < 0) {
-                bc_args_error(CMD, "--adhesion-model: unknown model '%s'", val);
-                return -1;
-            }
-            a->adhesion_model = val;
-        } else if ((m = BC_ARGS_OPT("--adhesion-mu0")) != 0) {
-            if (m < 0 ||
-                bc_args_number_in(CMD, "--adhesion-mu0", val, 1e-6, 1.0, &a->adhesion_mu0) < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--friction")) != 0) {
-            if (m < 0)
-                return -1;
-            if (bc_friction_bound_from_name(val, &a->friction) < 0) {
-                bc_args_error(CMD,
-                              "--friction: '%s' is not mean, ci-low, ci-high, pi-low or "
-                              "pi-high",
-                              val);
-                return -1;
-            }
-        } else if ((m = BC_ARGS_OPT("--confidence")) != 0) {
-            if (m < 0 ||
-                bc_args_number_in(CMD, "--confidence", val, 1e-6, 1.0 - 1e-9, &a->confidence) < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--scale-brake-gain")) != 0) {
-            if (m < 0 ||
-                bc_args_number_in(CMD, "--scale-brake-gain", val, 0.0, 10.0, &a->scale_gain) < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--scale-friction")) != 0) {
-            if (m < 0 ||
-                bc_args_number_in(CMD, "--scale-friction", val, 0.0, 10.0, &a->scale_friction) < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--set")) != 0) {
-            if (m < 0 || bc_args_set(CMD, "--set", val, a->sets, &a->n_sets, MAX_SETS) < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--dt-s")) != 0) {
-            if (m < 0 || bc_args_number_in(CMD, "--dt-s", val, 1e-4, 0.1, &a->dt_s) < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--t-max-s")) != 0) {
-            if (m < 0 || bc_args_number_in(CMD, "--t-max-s", val, 1.0, 36000.0, &a->t_max_s) < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--trace")) != 0) {
-            if (m < 0)
-                return -1;
-            a->trace_path = val;
-        } else {
-            bc_args_error(CMD, "unknown argument '%s' (try 'bcurve stop --help')", argv[i]);
-            return -1;
-        }
-    }
-    if (!a->train_path || !a->have_v0 || !a->have_mode) {
-        bc_args_error(CMD, "--train, --v0-kmh and --brake are required");
-        return -1;
-    }
-    if (a->have_demand && a->mode == BC_BRAKE_EMERGENCY) {
-        bc_args_error(CMD, "--demand applies to service braking only");
-        return -1;
-    }
-    return 0;
 }
 
 typedef struct trace_out {
@@ -266,9 +215,10 @@ static json_t *result_json(const stop_args *a, const bc_train *t, const bc_stop_
 int bc_cmd_stop(int argc, char **argv)
 {
     stop_args a;
-    int rc = parse_args(argc, argv, &a);
-    if (rc != 0)
-        return rc > 0 ? BC_EXIT_OK : BC_EXIT_USAGE;
+    args_default(&a);
+    int rc = bc_args_parse(&spec, argc, argv, &a);
+    if (rc != BC_ARGS_CONTINUE)
+        return rc;
 
     char err[512];
     bc_train *t = malloc(sizeof *t);
@@ -277,7 +227,7 @@ int bc_cmd_stop(int argc, char **argv)
         return BC_EXIT_FAILURE;
     }
     int exit_code = BC_EXIT_FAILURE;
-    FILE *trace = NULL;
+    bc_out trace = {NULL, NULL, "", 0};
     rc = bc_train_file_read(a.train_path, a.sets, a.n_sets, t, err, sizeof err);
     if (rc < 0) {
         bc_args_error(CMD, "%s", err);
@@ -318,38 +268,38 @@ int bc_cmd_stop(int argc, char **argv)
     }
     trace_out to = {NULL};
     if (a.trace_path) {
-        trace = fopen(a.trace_path, "w");
-        if (!trace) {
-            bc_args_error(CMD, "--trace: cannot write '%s': %s", a.trace_path, strerror(errno));
+        if (bc_out_open(&trace, CMD, "--trace", a.trace_path) < 0)
             goto out;
-        }
-        fprintf(trace,
+        fprintf(trace.f,
                 "# measured run v1\n"
                 "# source=bcurve-stop train=%s brake=%s v0_kmh=%g dt_s=%g friction=%s\n"
                 "t_s,v_mps,s_m,a_mps2,p_bc_bar,p_bp_bar,brake_demand,emergency,p_bc_tail_bar,"
                 "brake_force_n\n",
                 t->name, bc_brake_mode_name(cfg.mode), a.v0_kmh, cfg.dt_s,
                 bc_friction_bound_name(cfg.friction));
-        to.f = trace;
+        to.f = trace.f;
     }
     bc_stop_result r;
-    rc = bc_stop_simulate(t, &cfg, v0_mps, trace ? write_sample : NULL, &to, &r);
+    rc = bc_stop_simulate(t, &cfg, v0_mps, trace.f ? write_sample : NULL, &to, &r);
     if (rc == -ETIME) {
         bc_args_error(CMD,
                       "the train did not stop within %g s (brake force below the "
                       "downhill force?)",
                       cfg.t_max_s);
         goto out;
+    } else if (rc == -EIO && trace.f) {
+        bc_args_error(CMD, "--trace: error writing '%s'", a.trace_path);
+        goto out;
     } else if (rc < 0) {
         bc_args_error(CMD, "simulation failed: %s", strerror(-rc));
         goto out;
     }
-    if (trace && fclose(trace) != 0) {
-        trace = NULL;
-        bc_args_error(CMD, "--trace: error writing '%s'", a.trace_path);
+    if (bc_out_close(&trace, CMD, "--trace") < 0)
+        goto out;
+    if (trace.to_stdout) { /* the time history is the output */
+        exit_code = BC_EXIT_OK;
         goto out;
     }
-    trace = NULL;
     json_t *o = result_json(&a, t, &cfg, &r);
     char *text = json_dumps(o, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(10));
     json_decref(o);
@@ -359,10 +309,9 @@ int bc_cmd_stop(int argc, char **argv)
     }
     puts(text);
     free(text);
-    exit_code = BC_EXIT_OK;
+    exit_code = bc_stdout_finish(CMD) < 0 ? BC_EXIT_FAILURE : BC_EXIT_OK;
 out:
-    if (trace)
-        fclose(trace);
+    bc_out_abort(&trace);
     free(t);
     return exit_code;
 }

@@ -5,6 +5,7 @@
 #include <errno.h>
 #include <jansson.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -21,57 +22,6 @@
 
 #define CMD "sweep"
 #define PROFILE_MAX_BYTES (16u << 20)
-
-static const char help[] =
-    "usage: bcurve sweep --profile FILE --out DIR [OPTIONS]\n"
-    "\n"
-    "Ride a freight train along a speed profile for every point of a grid of\n"
-    "wagon counts, wheel-rail friction coefficients and maximum traction forces\n"
-    "(MODEL.md section 8; docs/sweep.md): each ride's consist is drawn from a\n"
-    "seeded pool of 500 wagons (12-90 t, braking efficiency 0.75-0.95), a\n"
-    "two-point controller brakes in proportion to the overspeed (venting the\n"
-    "brake pipe, 250 m/s along the train, cylinders rate-limited) or applies\n"
-    "traction in proportion to the underspeed, never both; brake and traction\n"
-    "forces are limited by the friction coefficient times the weight.\n"
-    "Writes, per shard, DIR/rides/, DIR/events/ (and with --sample-s\n"
-    "DIR/series/) PART.csv.zst and DIR/manifest/PART.json, PART being\n"
-    "part-IIIIII-of-NNNNNN. Progress with rate and ETA on stderr.\n"
-    "The defaults are the study's full sweep: 40 x 74 x 200 = 592,000 rides.\n"
-    "\n"
-    "required:\n"
-    "  --profile FILE        speed profile, CSV t_s,v_max_kmh (docs/sweep.md;\n"
-    "                        sim-feeds/profiles/freight-1h.csv)\n"
-    "  --out DIR             output directory (created if missing)\n"
-    "options:\n"
-    "  --wagons LO:HI[:STEP]     wagon counts, 1..40 (default 1:40)\n"
-    "  --friction LO:HI[:STEP]   friction coefficients, 0 < mu <= 1\n"
-    "                            (default 0.05:0.78:0.01)\n"
-    "  --traction-kn LO:HI[:STEP] maximum traction force in kN (default\n"
-    "                            200:399:1, the study's 200 values)\n"
-    "  --duration-s T        ride duration, a multiple of dt (default 3600)\n"
-    "  --dt-s DT             time step, 0.001..1 s (default 0.1)\n"
-    "  --sample-s S          write the time-series table every S seconds (a\n"
-    "                        multiple of dt); default 0: no time series (40 to\n"
-    "                        100 kB per ride at 1 s: the full sweep would be\n"
-    "                        about 40 GB compressed)\n"
-    "  --seed S              seed of the wagon pool and the consists,\n"
-    "                        0..2^63-1 (default 1)\n"
-    "  --shard I/N           run only shard I of N (1 <= I <= N <= 1000000):\n"
-    "                        contiguous ride ranges, disjoint, covering the grid\n"
-    "                        (default 1/1)\n"
-    "  --threads N           worker threads, 1..256 (default: the online CPUs);\n"
-    "                        the output is byte-identical for any N\n"
-    "  --adhesion MODEL      shape of the adhesion limit over speed: constant\n"
-    "                        (default: the swept coefficient at every speed) or\n"
-    "                        an adhesion model (bochet, german, ...) whose\n"
-    "                        standstill value is the swept coefficient\n"
-    "  --compress zstd|none  table compression (default zstd)\n"
-    "  --zstd-level N        1..19 (default 3)\n"
-    "  --quiet               no progress on stderr\n"
-    "  --help                this text\n"
-    "\n"
-    "Exit codes: 0 done, 1 profile unreadable or malformed, output not written,\n"
-    "2 wrong arguments.\n";
 
 typedef struct sweep_args {
     const char *profile_path, *out_dir;
@@ -171,19 +121,6 @@ bad:
     return -1;
 }
 
-static int parse_seed(const char *val, unsigned long long *ret)
-{
-    char *end;
-    errno = 0;
-    unsigned long long s = strtoull(val, &end, 10);
-    if (!val[0] || val[0] == '-' || val[0] == '+' || errno || *end || s > 9223372036854775807ull) {
-        bc_args_error(CMD, "--seed: '%s' is not a whole number 0..2^63-1", val);
-        return -1;
-    }
-    *ret = s;
-    return 0;
-}
-
 /* A multiple of dt: the number of steps, or -1. */
 static long steps_of(double t_s, double dt_s)
 {
@@ -193,8 +130,140 @@ static long steps_of(double t_s, double dt_s)
     return lround(k);
 }
 
-/* Returns 0 to go on, 1 after --help, -1 on a usage error (printed). */
-static int parse_args(int argc, char **argv, sweep_args *a)
+static int opt_axis(const char *cmd, const char *option, const char *val, void *args)
+{
+    (void)cmd;
+    int k = 0;
+    while (k < 2 && strcmp(option, axis_option[k]) != 0)
+        k++;
+    return parse_axis(args, k, val);
+}
+
+static int opt_seed(const char *cmd, const char *option, const char *val, void *args)
+{
+    return bc_args_seed(cmd, option, val, &((sweep_args *)args)->seed);
+}
+
+static int opt_shard(const char *cmd, const char *option, const char *val, void *args)
+{
+    (void)cmd;
+    (void)option;
+    sweep_args *a = args;
+    return parse_shard(val, &a->shard_i, &a->shard_n);
+}
+
+static int opt_compress(const char *cmd, const char *option, const char *val, void *args)
+{
+    sweep_args *a = args;
+    if (strcmp(val, "none") == 0) {
+        a->zstd_level = 0;
+    } else if (strcmp(val, "zstd") != 0) {
+        bc_args_error(cmd, "%s: '%s' is not zstd or none", option, val);
+        return -1;
+    } else if (a->zstd_level == 0) {
+        a->zstd_level = 3;
+    }
+    return 0;
+}
+
+static int opt_adhesion(const char *cmd, const char *option, const char *val, void *args)
+{
+    sweep_args *a = args;
+    bc_adhesion_model md;
+    if (strcmp(val, "constant") == 0) {
+        a->adhesion = BC_ADHESION_NONE;
+    } else if (bc_adhesion_model_from_name(val, &md) < 0 || md == BC_ADHESION_NONE) {
+        bc_args_error(cmd,
+                      "%s: '%s' is not constant or an adhesion model (bochet, italian, zhang, "
+                      "chinese-diesel, chinese-electric, german, japanese, renfe)",
+                      option, val);
+        return -1;
+    } else {
+        a->adhesion = md;
+    }
+    return 0;
+}
+
+#define F(field) offsetof(sweep_args, field)
+static const bc_opt opts[] = {
+    {"--profile", NULL, BC_OPT_IN, F(profile_path), 0, 0, 0, BC_OPT_REQUIRED, NULL, "FILE",
+     "speed profile, CSV t_s,v_max_kmh (docs/sweep.md;\nsim-feeds/profiles/freight-1h.csv)"},
+    {"--out", "--out-dir", BC_OPT_OUTDIR, F(out_dir), 0, 0, 0, BC_OPT_REQUIRED, NULL, "DIR",
+     "output directory (created if missing)"},
+    {"--wagons", NULL, BC_OPT_FN, 0, 0, 0, 0, 0, opt_axis, "LO:HI[:STEP]",
+     "wagon counts, 1..40 (default 1:40)"},
+    {"--friction", NULL, BC_OPT_FN, 0, 0, 0, 0, 0, opt_axis, "LO:HI[:STEP]",
+     "friction coefficients, 0 < mu <= 1\n(default 0.05:0.78:0.01)"},
+    {"--traction-kn", NULL, BC_OPT_FN, 0, 0, 0, 0, 0, opt_axis, "LO:HI[:STEP]",
+     "maximum traction force in kN (default\n200:399:1, the study's 200 values)"},
+    {"--duration-s", NULL, BC_OPT_NUM, F(duration_s), 0, 1e-3, 1e6, 0, NULL, "T",
+     "ride duration, a multiple of dt (default 3600)"},
+    {"--dt-s", NULL, BC_OPT_NUM, F(dt_s), 0, 1e-3, 1.0, 0, NULL, "DT",
+     "time step, 0.001..1 s (default 0.1)"},
+    {"--sample-s", NULL, BC_OPT_NUM, F(sample_s), 0, 0.0, 1e6, 0, NULL, "S",
+     "write the time-series table every S seconds (a\nmultiple of dt); default 0: no time series "
+     "(40 to\n100 kB per ride at 1 s: the full sweep would be\nabout 40 GB compressed)"},
+    {"--seed", NULL, BC_OPT_FN, 0, 0, 0, 0, 0, opt_seed, "S",
+     "seed of the wagon pool and the consists,\n0..2^63-1 (default 1)"},
+    {"--shard", NULL, BC_OPT_FN, 0, 0, 0, 0, 0, opt_shard, "I/N",
+     "run only shard I of N (1 <= I <= N <= 1000000):\ncontiguous ride ranges, disjoint, covering "
+     "the grid\n(default 1/1)"},
+    {"--threads", NULL, BC_OPT_INT, F(threads), 0, 1, BC_SWEEP_MAX_THREADS, 0, NULL, "N",
+     "worker threads, 1..256 (default: the online CPUs);\nthe output is byte-identical for any N"},
+    {"--adhesion", NULL, BC_OPT_FN, 0, 0, 0, 0, 0, opt_adhesion, "MODEL",
+     "shape of the adhesion limit over speed: constant\n(default: the swept coefficient at every "
+     "speed) or\nan adhesion model (bochet, german, ...) whose\nstandstill value is the swept "
+     "coefficient"},
+    {"--compress", NULL, BC_OPT_FN, 0, 0, 0, 0, 0, opt_compress, "zstd|none",
+     "table compression (default zstd)"},
+    {"--zstd-level", NULL, BC_OPT_INT, F(zstd_level), 0, 1, 19, 0, NULL, "N", "1..19 (default 3)"},
+    {"--quiet", NULL, BC_OPT_FLAG, F(quiet), 0, 0, 0, 0, NULL, NULL,
+     "no progress on stderr (shown only when it is a\nterminal) and no closing summary line"},
+};
+#undef F
+
+static int check_args(const char *cmd, void *args, unsigned long long given)
+{
+    (void)given;
+    const sweep_args *a = args;
+    if (steps_of(a->duration_s, a->dt_s) < 1) {
+        bc_args_error(cmd, "--duration-s: %g is not a positive multiple of --dt-s %g",
+                      a->duration_s, a->dt_s);
+        return -1;
+    }
+    if (a->sample_s > 0.0 && steps_of(a->sample_s, a->dt_s) < 1) {
+        bc_args_error(cmd, "--sample-s: %g is not a positive multiple of --dt-s %g", a->sample_s,
+                      a->dt_s);
+        return -1;
+    }
+    return 0;
+}
+
+static const bc_cmd_spec spec = {
+    CMD,
+    "usage: bcurve sweep --profile FILE --out DIR [OPTIONS]\n",
+    "Ride a freight train along a speed profile for every point of a grid of\n"
+    "wagon counts, wheel-rail friction coefficients and maximum traction forces\n"
+    "(docs/model.md section 8; docs/sweep.md): each ride's consist is drawn from a\n"
+    "seeded pool of 500 wagons (12-90 t, braking efficiency 0.75-0.95), a\n"
+    "two-point controller brakes in proportion to the overspeed (venting the\n"
+    "brake pipe, 250 m/s along the train, cylinders rate-limited) or applies\n"
+    "traction in proportion to the underspeed, never both; brake and traction\n"
+    "forces are limited by the friction coefficient times the weight.\n"
+    "Writes, per shard, DIR/rides/, DIR/events/ (and with --sample-s\n"
+    "DIR/series/) PART.csv.zst and DIR/manifest/PART.json, PART being\n"
+    "part-IIIIII-of-NNNNNN. Progress with rate and ETA on stderr when it is a\n"
+    "terminal, and a summary line at the end.\n"
+    "The defaults are the study's full sweep: 40 x 74 x 200 = 592,000 rides.\n",
+    opts,
+    sizeof opts / sizeof opts[0],
+    NULL,
+    check_args,
+    "Exit codes: 0 done, 1 profile unreadable or malformed, output not written,\n"
+    "2 wrong arguments.\n",
+};
+
+static void args_default(sweep_args *a)
 {
     memset(a, 0, sizeof *a);
     const long long lo[3] = {1, 50000, 200000000}, hi[3] = {40, 780000, 399000000},
@@ -214,104 +283,6 @@ static int parse_args(int argc, char **argv, sweep_args *a)
     a->threads = ncpu < 1 ? 1 : (ncpu > BC_SWEEP_MAX_THREADS ? BC_SWEEP_MAX_THREADS : (int)ncpu);
     a->zstd_level = 3;
     a->adhesion = BC_ADHESION_NONE;
-    for (int i = 1; i < argc; i++) {
-        const char *val = NULL;
-        int m;
-        if (bc_args_is_help(argv[i])) {
-            fputs(help, stdout);
-            return 1;
-        } else if (strcmp(argv[i], "--quiet") == 0) {
-            a->quiet = 1;
-        } else if ((m = BC_ARGS_OPT("--profile")) != 0) {
-            if (m < 0)
-                return -1;
-            a->profile_path = val;
-        } else if ((m = BC_ARGS_OPT("--out")) != 0) {
-            if (m < 0)
-                return -1;
-            a->out_dir = val;
-        } else if ((m = BC_ARGS_OPT("--wagons")) != 0) {
-            if (m < 0 || parse_axis(a, 0, val) < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--friction")) != 0) {
-            if (m < 0 || parse_axis(a, 1, val) < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--traction-kn")) != 0) {
-            if (m < 0 || parse_axis(a, 2, val) < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--duration-s")) != 0) {
-            if (m < 0 || bc_args_number_in(CMD, "--duration-s", val, 1e-3, 1e6, &a->duration_s) < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--dt-s")) != 0) {
-            if (m < 0 || bc_args_number_in(CMD, "--dt-s", val, 1e-3, 1.0, &a->dt_s) < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--sample-s")) != 0) {
-            if (m < 0 || bc_args_number_in(CMD, "--sample-s", val, 0.0, 1e6, &a->sample_s) < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--seed")) != 0) {
-            if (m < 0 || parse_seed(val, &a->seed) < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--shard")) != 0) {
-            if (m < 0 || parse_shard(val, &a->shard_i, &a->shard_n) < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--threads")) != 0) {
-            long th;
-            if (m < 0 ||
-                bc_args_whole_in(CMD, "--threads", val, 1.0, (double)BC_SWEEP_MAX_THREADS, &th) < 0)
-                return -1;
-            a->threads = (int)th;
-        } else if ((m = BC_ARGS_OPT("--zstd-level")) != 0) {
-            long lv;
-            if (m < 0 || bc_args_whole_in(CMD, "--zstd-level", val, 1.0, 19.0, &lv) < 0)
-                return -1;
-            a->zstd_level = (int)lv;
-        } else if ((m = BC_ARGS_OPT("--compress")) != 0) {
-            if (m < 0)
-                return -1;
-            if (strcmp(val, "none") == 0) {
-                a->zstd_level = 0;
-            } else if (strcmp(val, "zstd") != 0) {
-                bc_args_error(CMD, "--compress: '%s' is not zstd or none", val);
-                return -1;
-            } else if (a->zstd_level == 0) {
-                a->zstd_level = 3;
-            }
-        } else if ((m = BC_ARGS_OPT("--adhesion")) != 0) {
-            if (m < 0)
-                return -1;
-            bc_adhesion_model md;
-            if (strcmp(val, "constant") == 0) {
-                a->adhesion = BC_ADHESION_NONE;
-            } else if (bc_adhesion_model_from_name(val, &md) < 0 || md == BC_ADHESION_NONE) {
-                bc_args_error(CMD,
-                              "--adhesion: '%s' is not constant or an adhesion model (bochet, "
-                              "italian, zhang, chinese-diesel, chinese-electric, german, "
-                              "japanese, renfe)",
-                              val);
-                return -1;
-            } else {
-                a->adhesion = md;
-            }
-        } else {
-            bc_args_error(CMD, "unknown option '%s' (try 'bcurve sweep --help')", argv[i]);
-            return -1;
-        }
-    }
-    if (!a->profile_path || !a->out_dir) {
-        bc_args_error(CMD, "--profile and --out are required");
-        return -1;
-    }
-    if (steps_of(a->duration_s, a->dt_s) < 1) {
-        bc_args_error(CMD, "--duration-s: %g is not a positive multiple of --dt-s %g",
-                      a->duration_s, a->dt_s);
-        return -1;
-    }
-    if (a->sample_s > 0.0 && steps_of(a->sample_s, a->dt_s) < 1) {
-        bc_args_error(CMD, "--sample-s: %g is not a positive multiple of --dt-s %g", a->sample_s,
-                      a->dt_s);
-        return -1;
-    }
-    return 0;
 }
 
 /* Read the whole profile file; 0 or -1 after a message naming the file. */
@@ -342,42 +313,13 @@ static int read_profile(const char *path, bc_sweep_profile *ret)
     return 0;
 }
 
-typedef struct progress {
-    struct timespec start, last;
-    int tty, quiet;
-} progress;
-
-static double since(const struct timespec *a, const struct timespec *b)
-{
-    return (double)(b->tv_sec - a->tv_sec) + 1e-9 * (double)(b->tv_nsec - a->tv_nsec);
-}
-
-static void on_progress(void *ctx, long long done, long long total)
-{
-    progress *p = ctx;
-    if (p->quiet)
-        return;
-    struct timespec now;
-    clock_gettime(CLOCK_MONOTONIC, &now);
-    if (done < total && since(&p->last, &now) < (p->tty ? 1.0 : 10.0))
-        return;
-    p->last = now;
-    double el = since(&p->start, &now);
-    double rate = el > 0.0 ? (double)done / el : 0.0;
-    double eta = rate > 0.0 ? (double)(total - done) / rate : 0.0;
-    long e = lround(eta);
-    fprintf(stderr,
-            "%sbcurve " CMD ": %lld/%lld rides (%.1f %%), %.1f rides/s, ETA %ld:%02ld:%02ld%s",
-            p->tty ? "\r" : "", done, total, total ? 100.0 * (double)done / (double)total : 100.0,
-            rate, e / 3600, e / 60 % 60, e % 60, p->tty ? "" : "\n");
-}
-
 int bc_cmd_sweep(int argc, char **argv)
 {
     sweep_args a;
-    int pr = parse_args(argc, argv, &a);
-    if (pr != 0)
-        return pr > 0 ? BC_EXIT_OK : BC_EXIT_USAGE;
+    args_default(&a);
+    int pr = bc_args_parse(&spec, argc, argv, &a);
+    if (pr != BC_ARGS_CONTINUE)
+        return pr;
 
     bc_sweep_axis ax[3];
     bc_sweep_grid grid;
@@ -443,25 +385,24 @@ int bc_cmd_sweep(int argc, char **argv)
         goto done;
     for (int t = 0; t < BC_TABLES; t++)
         job.out[t] = outs.f[t];
-    progress p = {.quiet = a.quiet, .tty = isatty(STDERR_FILENO)};
-    clock_gettime(CLOCK_MONOTONIC, &p.start);
-    p.last = p.start;
-    job.progress = on_progress;
+    bc_progress p;
+    bc_progress_init(&p, CMD, "rides", a.quiet, 1);
+    job.progress = bc_progress_cb;
     job.progress_ctx = &p;
     char err[256];
     rc = bc_sweep_job_run(&job, err, sizeof err);
+    bc_progress_end(&p);
     if (rc < 0) {
-        fprintf(stderr, "%sbcurve " CMD ": %s: %s\n", p.tty && !p.quiet ? "\n" : "", a.out_dir,
-                err);
+        fprintf(stderr, "bcurve " CMD ": %s: %s\n", a.out_dir, err);
         bc_sweep_outputs_abort(&outs);
         goto done;
     }
     struct timespec end;
     clock_gettime(CLOCK_MONOTONIC, &end);
-    double el = since(&p.start, &end);
+    double el = (double)end.tv_sec + 1e-9 * (double)end.tv_nsec - p.start_s;
     if (!a.quiet)
-        fprintf(stderr, "%sbcurve " CMD ": shard %ld/%ld: %lld rides in %.1f s (%.1f rides/s)\n",
-                p.tty ? "\n" : "", a.shard_i, a.shard_n, n, el, el > 0 ? (double)n / el : 0.0);
+        fprintf(stderr, "bcurve " CMD ": shard %ld/%ld: %lld rides in %.1f s (%.1f rides/s)\n",
+                a.shard_i, a.shard_n, n, el, el > 0 ? (double)n / el : 0.0);
     bc_sweep_manifest man = {
         .cfg = &cfg,
         .grid = &grid,

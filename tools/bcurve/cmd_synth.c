@@ -3,6 +3,7 @@
  * on hidden effects"). */
 #include <errno.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -19,35 +20,6 @@
 #define CMD "synth"
 #define MAX_RUNS 32
 
-static const char help[] =
-    "usage: bcurve synth --train FILE --out-dir DIR --run SPEC [--run SPEC ...] [OPTIONS]\n"
-    "\n"
-    "Write measured-run CSVs (FORMATS.md section 1) of simulated stops of a train\n"
-    "with hidden effects, a nuisance mismatch and measurement noise: the data on\n"
-    "which bcurve diagnose is proved. DIR/run-NN.csv per run and DIR/truth.json\n"
-    "(what was hidden; bcurve diagnose never reads it).\n"
-    "\n"
-    "  --train FILE          the model's train file\n"
-    "  --out-dir DIR         output directory (created)\n"
-    "  --run SPEC            emergency:V0_KMH or service:DEMAND:V0_KMH, repeatable\n"
-    "  --effect N.K=V        a hidden effect parameter, e.g. friction_fade.loss=0.1,\n"
-    "                        brake_delay.extra_s=0.5 (names of docs/diagnose.md),\n"
-    "                        repeatable\n"
-    "  --mass-factor F       true mass / modelled mass (default 1), 0.5..2\n"
-    "  --davis-factor F      true / modelled Davis coefficients (default 1), 0.1..5\n"
-    "  --noise KIND          coloured (default: AR(1), phi 0.9 speed, 0.8 pressure)\n"
-    "                        or white\n"
-    "  --sigma-v S           speed noise, stationary sd in m/s (default 0.05)\n"
-    "  --phi-v P             speed noise AR(1) coefficient (overrides --noise)\n"
-    "  --sigma-p S           cylinder-pressure noise in bar (default 0.03)\n"
-    "  --no-pressure         leave out the p_bc_bar column\n"
-    "  --sample-s S          sample interval, 0.001..1 s (default 0.1)\n"
-    "  --seed N              noise seed (default 1); run k uses seed N * 1000 + k\n"
-    "  --help                this text\n"
-    "\n"
-    "Exit codes: 0 written, 1 train unreadable, no stop or a file not written,\n"
-    "2 wrong arguments.\n";
-
 typedef struct run_spec {
     bc_brake_mode mode;
     double demand, v0_kmh;
@@ -60,13 +32,18 @@ typedef struct synth_args {
     bc_effects fx;
     double mass_factor, davis_factor;
     bc_dg_synth synth;
-    int white, have_phi_v;
+    int white;
     double phi_v;
     long seed;
 } synth_args;
 
-static int parse_run(const char *val, run_spec *ret)
+static int opt_run(const char *cmd, const char *option, const char *val, void *args)
 {
+    synth_args *a = args;
+    if (a->n_runs == MAX_RUNS) {
+        bc_args_error(cmd, "%s: at most %d runs", option, MAX_RUNS);
+        return -1;
+    }
     run_spec r = {BC_BRAKE_EMERGENCY, 1.0, 0.0};
     char *end;
     const char *p;
@@ -84,99 +61,90 @@ static int parse_run(const char *val, run_spec *ret)
     r.v0_kmh = strtod(p, &end);
     if (end == p || *end != '\0' || !(r.v0_kmh > 0.0 && r.v0_kmh <= 400.0))
         goto bad;
-    *ret = r;
+    a->runs[a->n_runs++] = r;
     return 0;
 bad:
-    bc_args_error(CMD,
-                  "--run: '%s' is not emergency:V0_KMH or service:DEMAND:V0_KMH "
+    bc_args_error(cmd,
+                  "%s: '%s' is not emergency:V0_KMH or service:DEMAND:V0_KMH "
                   "(0 < DEMAND <= 1, 0 < V0_KMH <= 400)",
-                  val);
+                  option, val);
     return -1;
 }
 
-static int parse_args(int argc, char **argv, synth_args *a)
+static int opt_effect(const char *cmd, const char *option, const char *val, void *args)
 {
-    memset(a, 0, sizeof *a);
-    a->mass_factor = a->davis_factor = 1.0;
-    a->seed = 1;
-    bc_dg_synth_default(&a->synth);
-    for (int i = 1; i < argc; i++) {
-        const char *val = NULL;
-        int m;
-        if (bc_args_is_help(argv[i])) {
-            fputs(help, stdout);
-            return 1;
-        }
-        if ((m = BC_ARGS_OPT("--train")) != 0) {
-            if (m < 0)
-                return -1;
-            a->train_path = val;
-        } else if ((m = BC_ARGS_OPT("--out-dir")) != 0) {
-            if (m < 0)
-                return -1;
-            a->out_dir = val;
-        } else if ((m = BC_ARGS_OPT("--run")) != 0) {
-            if (m < 0)
-                return -1;
-            if (a->n_runs == MAX_RUNS) {
-                bc_args_error(CMD, "--run: at most %d runs", MAX_RUNS);
-                return -1;
-            }
-            if (parse_run(val, &a->runs[a->n_runs++]) < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--effect")) != 0) {
-            if (m < 0 || bc__dg_parse_effect(CMD, val, &a->fx) < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--mass-factor")) != 0) {
-            if (m < 0 ||
-                bc_args_number_in(CMD, "--mass-factor", val, 0.5, 2.0, &a->mass_factor) < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--davis-factor")) != 0) {
-            if (m < 0 ||
-                bc_args_number_in(CMD, "--davis-factor", val, 0.1, 5.0, &a->davis_factor) < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--noise")) != 0) {
-            if (m < 0)
-                return -1;
-            if (strcmp(val, "white") == 0) {
-                a->white = 1;
-            } else if (strcmp(val, "coloured") != 0 && strcmp(val, "colored") != 0) {
-                bc_args_error(CMD, "--noise: '%s' is not coloured or white", val);
-                return -1;
-            }
-        } else if ((m = BC_ARGS_OPT("--sigma-v")) != 0) {
-            if (m < 0 ||
-                bc_args_number_in(CMD, "--sigma-v", val, 0.0, 5.0, &a->synth.noise.sigma_v_mps) < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--phi-v")) != 0) {
-            if (m < 0 || bc_args_number_in(CMD, "--phi-v", val, 0.0, 0.999, &a->phi_v) < 0)
-                return -1;
-            a->have_phi_v = 1;
-        } else if ((m = BC_ARGS_OPT("--sigma-p")) != 0) {
-            if (m < 0 ||
-                bc_args_number_in(CMD, "--sigma-p", val, 0.0, 2.0, &a->synth.noise.sigma_p_bar) < 0)
-                return -1;
-        } else if (strcmp(argv[i], "--no-pressure") == 0) {
-            a->synth.pressure = 0;
-        } else if ((m = BC_ARGS_OPT("--sample-s")) != 0) {
-            if (m < 0 ||
-                bc_args_number_in(CMD, "--sample-s", val, 0.001, 1.0, &a->synth.sample_s) < 0)
-                return -1;
-        } else if ((m = BC_ARGS_OPT("--seed")) != 0) {
-            if (m < 0 || bc_args_whole_in(CMD, "--seed", val, 0, 1e15, &a->seed) < 0)
-                return -1;
-        } else {
-            bc_args_error(CMD, "unknown argument '%s' (try 'bcurve synth --help')", argv[i]);
-            return -1;
-        }
-    }
-    if (!a->train_path || !a->out_dir || a->n_runs == 0) {
-        bc_args_error(CMD, "--train, --out-dir and at least one --run are required");
+    (void)option;
+    return bc__dg_parse_effect(cmd, val, &((synth_args *)args)->fx);
+}
+
+static int opt_noise(const char *cmd, const char *option, const char *val, void *args)
+{
+    if (strcmp(val, "white") == 0) {
+        ((synth_args *)args)->white = 1;
+    } else if (strcmp(val, "coloured") != 0 && strcmp(val, "colored") != 0) {
+        bc_args_error(cmd, "%s: '%s' is not coloured or white", option, val);
         return -1;
     }
+    return 0;
+}
+
+#define F(field) offsetof(synth_args, field)
+static const bc_opt opts[] = {
+    {"--train", NULL, BC_OPT_IN, F(train_path), 0, 0, 0, BC_OPT_REQUIRED, NULL, "FILE",
+     "the model's train file"},
+    {"--out", "--out-dir", BC_OPT_OUTDIR, F(out_dir), 0, 0, 0, BC_OPT_REQUIRED, NULL, "DIR",
+     "output directory (created if missing)"},
+    {"--run", NULL, BC_OPT_FN, 0, 0, 0, 0, BC_OPT_REQUIRED, opt_run, "SPEC",
+     "emergency:V0_KMH or service:DEMAND:V0_KMH, repeatable"},
+    {"--effect", NULL, BC_OPT_FN, 0, 0, 0, 0, 0, opt_effect, "N.K=V",
+     "a hidden effect parameter, e.g. friction_fade.loss=0.1,\nbrake_delay.extra_s=0.5 (names of "
+     "docs/diagnose.md),\nrepeatable"},
+    {"--mass-factor", NULL, BC_OPT_NUM, F(mass_factor), 0, 0.5, 2.0, 0, NULL, "F",
+     "true mass / modelled mass (default 1), 0.5..2"},
+    {"--davis-factor", NULL, BC_OPT_NUM, F(davis_factor), 0, 0.1, 5.0, 0, NULL, "F",
+     "true / modelled Davis coefficients (default 1), 0.1..5"},
+    {"--noise", NULL, BC_OPT_FN, 0, 0, 0, 0, 0, opt_noise, "KIND",
+     "coloured (default: AR(1), phi 0.9 speed, 0.8 pressure)\nor white"},
+    {"--sigma-v", NULL, BC_OPT_NUM, F(synth.noise.sigma_v_mps), 0, 0.0, 5.0, 0, NULL, "S",
+     "speed noise, stationary sd in m/s (default 0.05)"},
+    {"--phi-v", NULL, BC_OPT_NUM, F(phi_v), 0, 0.0, 0.999, 0, NULL, "P",
+     "speed noise AR(1) coefficient (overrides --noise)"},
+    {"--sigma-p", NULL, BC_OPT_NUM, F(synth.noise.sigma_p_bar), 0, 0.0, 2.0, 0, NULL, "S",
+     "cylinder-pressure noise in bar (default 0.03)"},
+    {"--no-pressure", NULL, BC_OPT_CLEAR, F(synth.pressure), 0, 0, 0, 0, NULL, NULL,
+     "leave out the p_bc_bar column"},
+    {"--sample-s", NULL, BC_OPT_NUM, F(synth.sample_s), 0, 0.001, 1.0, 0, NULL, "S",
+     "sample interval, 0.001..1 s (default 0.1)"},
+    {"--seed", NULL, BC_OPT_WHOLE, F(seed), 0, 0, 1e15, 0, NULL, "N",
+     "noise seed (default 1); run k uses seed N * 1000 + k"},
+};
+#undef F
+
+static int check_args(const char *cmd, void *args, unsigned long long given);
+
+static const bc_cmd_spec spec = {
+    CMD,
+    "usage: bcurve synth --train FILE --out DIR --run SPEC [--run SPEC ...] [OPTIONS]\n",
+    "Write measured-run CSVs (docs/formats.md section 1) of simulated stops of a\n"
+    "train with hidden effects, a nuisance mismatch and measurement noise: the data\n"
+    "on which bcurve diagnose is proved. DIR/run-NN.csv per run and DIR/truth.json\n"
+    "(what was hidden, format brakecurve-synth-truth/1; bcurve diagnose never reads\n"
+    "it).\n",
+    opts,
+    sizeof opts / sizeof opts[0],
+    NULL,
+    check_args,
+    "Exit codes: 0 written, 1 train unreadable, no stop or a file not written,\n"
+    "2 wrong arguments.\n",
+};
+
+static int check_args(const char *cmd, void *args, unsigned long long given)
+{
+    (void)cmd;
+    synth_args *a = args;
     if (a->white)
         a->synth.noise.phi_v = a->synth.noise.phi_p = 0.0;
-    if (a->have_phi_v)
+    if (bc_args_given(&spec, given, "--phi-v"))
         a->synth.noise.phi_v = a->phi_v;
     return 0;
 }
@@ -209,9 +177,13 @@ static int write_truth(const synth_args *a, const char *path)
 int bc_cmd_synth(int argc, char **argv)
 {
     synth_args a;
-    int rc = parse_args(argc, argv, &a);
-    if (rc != 0)
-        return rc > 0 ? BC_EXIT_OK : BC_EXIT_USAGE;
+    memset(&a, 0, sizeof a);
+    a.mass_factor = a.davis_factor = 1.0;
+    a.seed = 1;
+    bc_dg_synth_default(&a.synth);
+    int rc = bc_args_parse(&spec, argc, argv, &a);
+    if (rc != BC_ARGS_CONTINUE)
+        return rc;
     char err[512], path[4096];
     bc_train *base = malloc(sizeof *base), *truth = malloc(sizeof *truth);
     int exit_code = BC_EXIT_FAILURE;
@@ -265,6 +237,8 @@ int bc_cmd_synth(int argc, char **argv)
         bc_args_error(CMD, "%s: cannot write: %s", path, strerror(-rc));
         goto out;
     }
+    if (bc_stdout_finish(CMD) < 0)
+        goto out;
     exit_code = BC_EXIT_OK;
 out:
     free(base);

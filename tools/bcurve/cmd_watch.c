@@ -5,6 +5,7 @@
 #include <errno.h>
 #include <jansson.h>
 #include <math.h>
+#include <stddef.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -22,37 +23,48 @@
 #define WATCH_DEPTH 64
 #define WAIT_SLICE_NS DDS_MSECS(200)
 
-static const char help[] =
-    "usage: bcurve watch [--train-id ID] [--domain N] [--json] [--count N] [--timeout-s T]\n"
-    "\n"
+typedef struct watch_args {
+    const char *train_id;
+    int domain;
+    int json;
+    long count;       /* 0: unlimited */
+    double timeout_s; /* 0: none */
+} watch_args;
+
+#define F(field) offsetof(watch_args, field)
+static const bc_opt opts[] = {
+    {"--train-id", NULL, BC_OPT_STR, F(train_id), 0, 1, BC_DDS_TRAIN_ID_SIZE - 1, BC_OPT_ONCE, NULL,
+     "ID", "only this train (1-31 characters; default: every train)"},
+    {"--domain", NULL, BC_OPT_INT, F(domain), 0, 0, BC_DDS_DOMAIN_MAX, BC_OPT_ONCE, NULL, "N",
+     "DDS domain id, 0..230 (default 0)"},
+    {"--json", NULL, BC_OPT_FLAG, F(json), 0, 0, 0, 0, NULL, NULL,
+     "one JSON object per line: \"topic\" and the sample's fields\nunder their IDL names, SI "
+     "units, null for NaN"},
+    {"--count", NULL, BC_OPT_WHOLE, F(count), 0, 1, 1e9, BC_OPT_ONCE, NULL, "N",
+     "exit after N samples (both topics together), N >= 1"},
+    {"--timeout-s", NULL, BC_OPT_NUM, F(timeout_s), 0, 0, 86400, BC_OPT_ONCE | BC_OPT_LO_OPEN, NULL,
+     "T", "exit after T seconds, 0 < T <= 86400"},
+};
+#undef F
+
+static const bc_cmd_spec spec = {
+    CMD,
+    "usage: bcurve watch [--train-id ID] [--domain N] [--json] [--count N] [--timeout-s T]\n",
     "Subscribe to the DDS topics brakecurve/SupervisionLimits and brakecurve/Health\n"
     "(docs/dds.md) and print one line per sample as it arrives: for the limits the\n"
     "train, cycle, status, monitoring type, estimated, permitted and EBI speeds\n"
     "[km/h], target distance [m] and the commands; for the health the cycle-time\n"
     "statistics, overruns, input ages and rejections. The network comes from\n"
-    "CYCLONEDDS_URI.\n"
-    "\n"
-    "options:\n"
-    "  --train-id ID   only this train (1-31 characters; default: every train)\n"
-    "  --domain N      DDS domain id, 0..230 (default 0)\n"
-    "  --json          one JSON object per line: \"topic\" and the sample's fields\n"
-    "                  under their IDL names, SI units, null for NaN\n"
-    "  --count N       exit after N samples (both topics together), N >= 1\n"
-    "  --timeout-s T   exit after T seconds, 0 < T <= 86400\n"
-    "  --help          this text\n"
-    "\n"
+    "CYCLONEDDS_URI.\n",
+    opts,
+    sizeof opts / sizeof opts[0],
+    NULL,
+    NULL,
     "Without --count and --timeout-s it runs until interrupted (SIGINT, SIGTERM).\n"
     "Exit codes: 0 done (N samples, the timeout without --count, or interrupted),\n"
-    "1 DDS could not be set up, or --timeout-s passed before --count samples,\n"
-    "2 wrong arguments.\n";
-
-typedef struct watch_args {
-    const char *train_id;
-    int domain;
-    bool json;
-    long count;       /* 0: unlimited */
-    double timeout_s; /* 0: none */
-} watch_args;
+    "1 DDS could not be set up, --timeout-s passed before --count samples, or\n"
+    "standard output could not be written, 2 wrong arguments.\n",
+};
 
 static volatile sig_atomic_t interrupted;
 
@@ -60,72 +72,6 @@ static void on_signal(int sig)
 {
     (void)sig;
     interrupted = 1;
-}
-
-static int parse(int argc, char **argv, watch_args *ret)
-{
-    watch_args a = {.train_id = NULL, .domain = 0, .json = false, .count = 0, .timeout_s = 0};
-    bool seen_train = false, seen_domain = false, seen_count = false, seen_timeout = false;
-    for (int i = 1; i < argc; i++) {
-        const char *v = NULL;
-        int m;
-        double x;
-        if (strcmp(argv[i], "--json") == 0) {
-            a.json = true;
-        } else if ((m = bc_args_match(CMD, argc, argv, &i, "--train-id", &v)) != 0) {
-            if (m < 0)
-                return -1;
-            if (seen_train) {
-                bc_args_error(CMD, "--train-id given twice");
-                return -1;
-            }
-            size_t n = strlen(v);
-            if (n == 0 || n >= (size_t)BC_DDS_TRAIN_ID_SIZE) {
-                bc_args_error(CMD, "--train-id: '%s' is not 1-%d characters", v,
-                              BC_DDS_TRAIN_ID_SIZE - 1);
-                return -1;
-            }
-            a.train_id = v;
-            seen_train = true;
-        } else if ((m = bc_args_match(CMD, argc, argv, &i, "--domain", &v)) != 0) {
-            if (m < 0 || bc_args_number_in(CMD, "--domain", v, 0, BC_DDS_DOMAIN_MAX, &x) < 0)
-                return -1;
-            if (seen_domain || x != floor(x)) {
-                bc_args_error(
-                    CMD, seen_domain ? "--domain given twice" : "--domain: '%s' is not an integer",
-                    v);
-                return -1;
-            }
-            a.domain = (int)x;
-            seen_domain = true;
-        } else if ((m = bc_args_match(CMD, argc, argv, &i, "--count", &v)) != 0) {
-            if (m < 0 || bc_args_number_in(CMD, "--count", v, 1, 1e9, &x) < 0)
-                return -1;
-            if (seen_count || x != floor(x)) {
-                bc_args_error(
-                    CMD, seen_count ? "--count given twice" : "--count: '%s' is not an integer", v);
-                return -1;
-            }
-            a.count = (long)x;
-            seen_count = true;
-        } else if ((m = bc_args_match(CMD, argc, argv, &i, "--timeout-s", &v)) != 0) {
-            if (m < 0 || bc_args_number_in(CMD, "--timeout-s", v, 0, 86400, &x) < 0)
-                return -1;
-            if (seen_timeout || x <= 0) {
-                bc_args_error(
-                    CMD, seen_timeout ? "--timeout-s given twice" : "--timeout-s: '%s' must be > 0",
-                    v);
-                return -1;
-            }
-            a.timeout_s = x;
-            seen_timeout = true;
-        } else {
-            bc_args_error(CMD, "unknown argument '%s' (try 'bcurve watch --help')", argv[i]);
-            return -1;
-        }
-    }
-    *ret = a;
-    return 0;
 }
 
 /* ------------------------------------------------------------ human form */
@@ -325,15 +271,10 @@ static long drain(bc_dds *dds, bool json, long left)
 
 int bc_cmd_watch(int argc, char **argv)
 {
-    for (int i = 1; i < argc; i++) {
-        if (bc_args_is_help(argv[i])) {
-            fputs(help, stdout);
-            return BC_EXIT_OK;
-        }
-    }
-    watch_args a;
-    if (parse(argc, argv, &a) < 0)
-        return BC_EXIT_USAGE;
+    watch_args a = {NULL, 0, 0, 0, 0.0};
+    int rc = bc_args_parse(&spec, argc, argv, &a);
+    if (rc != BC_ARGS_CONTINUE)
+        return rc;
 
     bc_dds_config cfg;
     bc_dds_config_default(&cfg);
@@ -343,7 +284,7 @@ int bc_cmd_watch(int argc, char **argv)
     cfg.writers = 0;
     cfg.reader_depth = WATCH_DEPTH;
     bc_dds dds;
-    int rc = bc_dds_open(&dds, &cfg);
+    rc = bc_dds_open(&dds, &cfg);
     if (rc < 0) {
         fprintf(stderr, "bcurve: DDS domain %d: cannot subscribe: %s\n", a.domain, strerror(-rc));
         return BC_EXIT_FAILURE;
@@ -369,6 +310,8 @@ int bc_cmd_watch(int argc, char **argv)
             break;
         }
         printed += n;
+        if (ferror(stdout)) /* reported below */
+            break;
         if (a.count > 0 && printed >= a.count)
             break;
         int64_t slice = WAIT_SLICE_NS;
@@ -393,5 +336,7 @@ int bc_cmd_watch(int argc, char **argv)
         }
     }
     bc_dds_close(&dds);
+    if (bc_stdout_finish(CMD) < 0)
+        status = BC_EXIT_FAILURE;
     return status;
 }

@@ -34,42 +34,31 @@ void bc__curves_train_init(curves_train *ct)
     memset(ct, 0, sizeof *ct);
 }
 
-int bc__curves_train_option(int argc, char **argv, int *i, curves_train *ct)
+int bc__curves_train_confidence(const char *option, const char *val, int percent, curves_train *ct)
 {
-    const char *val = NULL;
-    int m;
-    if ((m = bc_args_match(CMD, argc, argv, i, "--train-set", &val)) != 0) {
-        if (m < 0 ||
-            bc_args_set(CMD, "--train-set", val, ct->sets, &ct->n_sets, BC__CURVES_MAX_SETS) < 0)
-            return -1;
-        return 1;
+    double x;
+    if (bc_args_number(CMD, option, val, &x) < 0)
+        return -1;
+    if (ct->have_level) {
+        bc_args_error(CMD,
+                      "%s: the confidence level is given twice (--confidence or "
+                      "--confidence-level)",
+                      option);
+        return -1;
     }
-    if ((m = bc_args_match(CMD, argc, argv, i, "--train", &val)) != 0) {
-        if (m < 0)
-            return -1;
-        if (ct->path) {
-            bc_args_error(CMD, "--train given twice");
-            return -1;
-        }
-        ct->path = val;
-        return 1;
+    if ((!percent && !(x > 0.0 && x < 1.0)) ||
+        bc_gamma_level_index(percent ? x : 100.0 * x, &ct->level) < 0) {
+        if (percent)
+            bc_args_error(CMD, "%s: %s is not one of the M_NVEBCL levels " LEVELS_TEXT " (percent)",
+                          option, val);
+        else
+            bc_args_error(CMD,
+                          "%s: %s is not one of the M_NVEBCL levels 0.5, 0.9, 0.99, ..., "
+                          "0.999999999 (a fraction; --confidence-level takes percent)",
+                          option, val);
+        return -1;
     }
-    if ((m = bc_args_match(CMD, argc, argv, i, "--confidence-level", &val)) != 0) {
-        double pct;
-        if (m < 0 || bc_args_number(CMD, "--confidence-level", val, &pct) < 0)
-            return -1;
-        if (ct->have_level) {
-            bc_args_error(CMD, "--confidence-level given twice");
-            return -1;
-        }
-        if (bc_gamma_level_index(pct, &ct->level) < 0) {
-            bc_args_error(
-                CMD, "--confidence-level: %s is not one of the M_NVEBCL levels " LEVELS_TEXT, val);
-            return -1;
-        }
-        ct->have_level = true;
-        return 1;
-    }
+    ct->have_level = true;
     return 0;
 }
 
@@ -77,7 +66,7 @@ int bc__curves_train_check(const curves_train *ct)
 {
     if (!ct->path && (ct->n_sets > 0 || ct->have_level)) {
         bc_args_error(CMD, "%s needs --train",
-                      ct->n_sets > 0 ? "--train-set" : "--confidence-level");
+                      ct->n_sets > 0 ? "--set (--train-set)" : "--confidence (--confidence-level)");
         return -1;
     }
     return 0;

@@ -33,13 +33,14 @@ typedef struct curves_train {
 /* Initialise ct: no --train. */
 void bc__curves_train_init(curves_train *ct);
 
-/* If argv[*i] is --train, --train-set or --confidence-level, take it (and
- * its value) and return 1; 0 if it is another argument; -1 after a usage
- * message. */
-int bc__curves_train_option(int argc, char **argv, int *i, curves_train *ct);
+/* --confidence C (percent 0: a fraction, the canonical form) or
+ * --confidence-level PCT (percent 1, the old spelling): the level of
+ * Kdry_rst, one of the ten M_NVEBCL levels. 0, or -1 after a usage message
+ * (not a level, given twice). */
+int bc__curves_train_confidence(const char *option, const char *val, int percent, curves_train *ct);
 
-/* After all arguments: 0, or -1 after a usage message (--train-set or
- * --confidence-level without --train, --train twice). */
+/* After all arguments: 0, or -1 after a usage message (--set or
+ * --confidence without --train). */
 int bc__curves_train_check(const curves_train *ct);
 
 /* With --train: read the train file, derive its gamma models for speeds up

@@ -10,6 +10,7 @@
 #include <errno.h>
 #include <jansson.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -26,53 +27,10 @@
 #define CMD "feed"
 #define DDS_MATCH_TIMEOUT_NS INT64_C(30000000000)
 
-static const char help[] =
-    "usage: bcurve feed --replay LOG --dds --dbc FILE.dbc [--train-id ID] [--domain N]\n"
-    "                   [--rate X | --as-fast-as-possible]\n"
-    "       bcurve feed --replay LOG --can IFACE [--rate X | --as-fast-as-possible]\n"
-    "\n"
-    "Pace an existing candump -l log (shared/docs/FORMATS.md section 2; e.g. the\n"
-    "--out of 'bcurve feed RUN.csv' or sim-feeds/demo/demo.candump) with its own\n"
-    "timing: frame k is sent (t_k - t_0) / X seconds after the first, or without\n"
-    "waiting with --as-fast-as-possible. --dds and --can may be given together.\n"
-    "\n"
-    "  --dds     decode the frames through the DBC (messages BC_Odometry,\n"
-    "            BC_Position, BC_Brake; sim-feeds/can/README.md) and publish the\n"
-    "            daemon's DDS inputs (docs/dds.md): one SpeedPosition sample per\n"
-    "            BC_Position frame, with the latest BC_Odometry frame's speed and\n"
-    "            acceleration (fronts: front - confidence_under_m, front, front +\n"
-    "            confidence_over_m; quality from the frames' status: valid,\n"
-    "            degraded, else invalid; flag simulated; counter +1 per sample;\n"
-    "            source time the log time), and one BrakePipe sample per BC_Brake\n"
-    "            frame. Frames with a bad CRC or of other ids are not published and\n"
-    "            are counted. Publishing starts when the first reader of\n"
-    "            SpeedPosition (a daemon) has matched, waiting at most 30 s.\n"
-    "  --can     write every data and remote frame to the SocketCAN interface IFACE\n"
-    "            (classic frames; CAN FD frames and error frames of the log are not\n"
-    "            sent and are counted). A kernel without CAN support is an error.\n"
-    "\n"
-    "options:\n"
-    "  --replay LOG             the candump log\n"
-    "  --dbc FILE               the CAN database (required with --dds)\n"
-    "  --train-id ID            with --dds: train id, 1..31 characters (default demo)\n"
-    "  --domain N               with --dds: DDS domain id 0..230 (default 0)\n"
-    "  --rate X                 X times real time, 0.01..1000 (default 1)\n"
-    "  --as-fast-as-possible    no waiting between frames (a DDS reader that keeps\n"
-    "                           only the newest sample sees few of them)\n"
-    "  --help                   this text\n"
-    "\n"
-    "Prints one JSON object (format brakecurve-replay/1: frames, rejected_lines,\n"
-    "speed_position, brake_pipe, crc_errors, other_frames, can_sent, can_failed,\n"
-    "duration_s, ...).\n"
-    "\n"
-    "Exit codes: 0 the log was replayed, 1 the log or the DBC unreadable, SocketCAN\n"
-    "not available (kernel without CAN, no such interface), DDS failed (no reader\n"
-    "within 30 s, a write error), 2 wrong arguments.\n";
-
 typedef struct replay_args {
     const char *log_path, *dbc_path, *can_iface, *train_id;
-    double domain, rate;
-    int dds, fast;
+    double rate;
+    int domain, dds, fast;
 } replay_args;
 
 int bc_feed_is_replay(int argc, char **argv)
@@ -83,77 +41,85 @@ int bc_feed_is_replay(int argc, char **argv)
     return 0;
 }
 
-/* Returns 0 to go on, 1 after --help, -1 on a usage error (printed). */
-static int parse_args(int argc, char **argv, replay_args *a)
+static int opt_can(const char *cmd, const char *option, const char *val, void *args)
 {
-    memset(a, 0, sizeof *a);
-    a->train_id = "demo";
-    a->rate = 1.0;
-    int have_rate = 0;
-    for (int i = 1; i < argc; i++) {
-        const char *val = NULL;
-        int m;
-        if (bc_args_is_help(argv[i])) {
-            fputs(help, stdout);
-            return 1;
-        }
-        if (strcmp(argv[i], "--dds") == 0) {
-            a->dds = 1;
-        } else if (strcmp(argv[i], "--as-fast-as-possible") == 0) {
-            a->fast = 1;
-        } else if ((m = bc_args_match(CMD, argc, argv, &i, "--replay", &val)) != 0) {
-            if (m < 0)
-                return -1;
-            a->log_path = val;
-        } else if ((m = bc_args_match(CMD, argc, argv, &i, "--dbc", &val)) != 0) {
-            if (m < 0)
-                return -1;
-            a->dbc_path = val;
-        } else if ((m = bc_args_match(CMD, argc, argv, &i, "--can", &val)) != 0) {
-            if (m < 0)
-                return -1;
-            if (val[0] == '\0' || strlen(val) >= BC_CAN_IFNAME_MAX) {
-                bc_args_error(CMD, "--can: '%s' is not an interface name of 1..15 characters", val);
-                return -1;
-            }
-            a->can_iface = val;
-        } else if ((m = bc_args_match(CMD, argc, argv, &i, "--train-id", &val)) != 0) {
-            if (m < 0)
-                return -1;
-            size_t n = strlen(val);
-            if (n == 0 || n >= (size_t)BC_DDS_TRAIN_ID_SIZE) {
-                bc_args_error(CMD, "--train-id: '%s' is not 1..%d characters", val,
-                              BC_DDS_TRAIN_ID_SIZE - 1);
-                return -1;
-            }
-            a->train_id = val;
-        } else if ((m = bc_args_match(CMD, argc, argv, &i, "--domain", &val)) != 0) {
-            long d;
-            if (m < 0 || bc_args_whole_in(CMD, "--domain", val, 0, BC_DDS_DOMAIN_MAX, &d) < 0)
-                return -1;
-            a->domain = (double)d;
-        } else if ((m = bc_args_match(CMD, argc, argv, &i, "--rate", &val)) != 0) {
-            if (m < 0 || bc_args_number_in(CMD, "--rate", val, 0.01, 1000.0, &a->rate) < 0)
-                return -1;
-            have_rate = 1;
-        } else {
-            bc_args_error(CMD,
-                          "--replay: '%s' is not an option of a log replay (try 'bcurve feed "
-                          "--replay x --help')",
-                          argv[i]);
-            return -1;
-        }
+    if (val[0] == '\0' || strlen(val) >= BC_CAN_IFNAME_MAX) {
+        bc_args_error(cmd, "%s: '%s' is not an interface name of 1..15 characters", option, val);
+        return -1;
     }
-    if (!a->log_path || (!a->dds && !a->can_iface)) {
-        bc_args_error(CMD, "--replay LOG needs --dds or --can IFACE");
+    ((replay_args *)args)->can_iface = val;
+    return 0;
+}
+
+#define F(field) offsetof(replay_args, field)
+static const bc_opt opts[] = {
+    {"--replay", NULL, BC_OPT_IN, F(log_path), 0, 0, 0, BC_OPT_REQUIRED, NULL, "LOG",
+     "the candump log"},
+    {"--dds", NULL, BC_OPT_FLAG, F(dds), 0, 0, 0, BC_OPT_LISTED_REQUIRED, NULL, NULL,
+     "decode the frames through the DBC (messages BC_Odometry,\nBC_Position, BC_Brake; "
+     "sim-feeds/can/README.md) and publish the\ndaemon's DDS inputs (docs/dds.md): one "
+     "SpeedPosition sample per\nBC_Position frame, with the latest BC_Odometry frame's speed "
+     "and\nacceleration (fronts: front - confidence_under_m, front, front +\nconfidence_over_m; "
+     "quality from the frames' status: valid,\ndegraded, else invalid; flag simulated; counter +1 "
+     "per sample;\nsource time the log time), and one BrakePipe sample per BC_Brake\nframe. Frames "
+     "with a bad CRC or of other ids are not published and\nare counted. Publishing starts when "
+     "the "
+     "first reader of\nSpeedPosition (a daemon) has matched, waiting at most 30 s."},
+    {"--can", NULL, BC_OPT_FN, 0, 0, 0, 0, BC_OPT_LISTED_REQUIRED, opt_can, "IFACE",
+     "or: write every data and remote frame to the SocketCAN\ninterface IFACE (classic frames; CAN "
+     "FD frames and error\nframes of the log are not sent and are counted). A kernel\nwithout CAN "
+     "support is an error."},
+    {"--dbc", NULL, BC_OPT_IN, F(dbc_path), 0, 0, 0, 0, NULL, "FILE",
+     "the CAN database (required with --dds)"},
+    {"--train-id", NULL, BC_OPT_STR, F(train_id), 0, 1, BC_DDS_TRAIN_ID_SIZE - 1, 0, NULL, "ID",
+     "with --dds: train id, 1..31 characters (default demo)"},
+    {"--domain", NULL, BC_OPT_INT, F(domain), 0, 0, BC_DDS_DOMAIN_MAX, 0, NULL, "N",
+     "with --dds: DDS domain id 0..230 (default 0)"},
+    {"--rate", "--speed", BC_OPT_NUM, F(rate), 0, 0.01, 1000.0, 0, NULL, "X",
+     "X times real time, 0.01..1000 (default 1)"},
+    {"--as-fast-as-possible", NULL, BC_OPT_FLAG, F(fast), 0, 0, 0, 0, NULL, NULL,
+     "no waiting between frames (a DDS reader that keeps\nonly the newest sample sees few of "
+     "them)"},
+};
+#undef F
+
+static int check_args(const char *cmd, void *args, unsigned long long given);
+
+static const bc_cmd_spec spec = {
+    CMD,
+    "usage: bcurve feed --replay LOG --dds --dbc FILE.dbc [--train-id ID] [--domain N]\n"
+    "                   [--rate X | --as-fast-as-possible]\n"
+    "       bcurve feed --replay LOG --can IFACE [--rate X | --as-fast-as-possible]\n",
+    "Pace an existing candump -l log (docs/formats.md section 2; e.g. the\n"
+    "--out of 'bcurve feed RUN.csv' or sim-feeds/demo/demo.candump) with its own\n"
+    "timing: frame k is sent (t_k - t_0) / X seconds after the first, or without\n"
+    "waiting with --as-fast-as-possible. --dds and --can may be given together.\n",
+    opts,
+    sizeof opts / sizeof opts[0],
+    NULL,
+    check_args,
+    "Prints one JSON object (format brakecurve-replay/1: frames, rejected_lines,\n"
+    "speed_position, brake_pipe, crc_errors, other_frames, can_sent, can_failed,\n"
+    "duration_s, ...).\n"
+    "\n"
+    "Exit codes: 0 the log was replayed, 1 the log or the DBC unreadable, SocketCAN\n"
+    "not available (kernel without CAN, no such interface), DDS failed (no reader\n"
+    "within 30 s, a write error), the output not written, 2 wrong arguments.\n",
+};
+
+static int check_args(const char *cmd, void *args, unsigned long long given)
+{
+    const replay_args *a = args;
+    if (!a->dds && !a->can_iface) {
+        bc_args_error(cmd, "--replay LOG needs --dds or --can IFACE");
         return -1;
     }
     if (a->dds && !a->dbc_path) {
-        bc_args_error(CMD, "--replay with --dds needs --dbc FILE (to decode the frames)");
+        bc_args_error(cmd, "--replay with --dds needs --dbc FILE (to decode the frames)");
         return -1;
     }
-    if (have_rate && a->fast) {
-        bc_args_error(CMD, "--rate and --as-fast-as-possible exclude each other");
+    if (bc_args_given(&spec, given, "--rate") && a->fast) {
+        bc_args_error(cmd, "--rate and --as-fast-as-possible exclude each other");
         return -1;
     }
     return 0;
@@ -381,10 +347,10 @@ int bc_feed_print_json(json_t *o)
 
 int bc_feed_replay(int argc, char **argv)
 {
-    replay_args a;
-    int rc = parse_args(argc, argv, &a);
-    if (rc != 0)
-        return rc > 0 ? BC_EXIT_OK : BC_EXIT_USAGE;
+    replay_args a = {NULL, NULL, NULL, "demo", 1.0, 0, 0, 0};
+    int rc = bc_args_parse(&spec, argc, argv, &a);
+    if (rc != BC_ARGS_CONTINUE)
+        return rc;
     int exit_code = BC_EXIT_FAILURE;
     replay *r = calloc(1, sizeof *r);
     bc_dbc *db = malloc(sizeof *db);
@@ -413,6 +379,8 @@ int bc_feed_replay(int argc, char **argv)
         bc_args_error(CMD, "out of memory");
         goto out;
     }
+    if (bc_stdout_finish(CMD) < 0)
+        goto out;
     exit_code = BC_EXIT_OK;
 out:
     if (r) {

@@ -31,7 +31,8 @@ static void usage(FILE *out)
                  "commands:\n");
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
         fprintf(out, "  %-10s %s\n", commands[i].name, commands[i].summary);
-    fprintf(out, "\n'bcurve COMMAND --help' documents each command's options.\n"
+    fprintf(out, "\n'bcurve help COMMAND' (or 'bcurve COMMAND --help') documents each command's\n"
+                 "options; docs/cli.md has them all, with the rules every command follows.\n"
                  "Exit codes: 0 success, 1 the input data or the computation failed,\n"
                  "2 wrong arguments.\n");
 }
@@ -42,10 +43,20 @@ int main(int argc, char **argv)
         fprintf(stderr, "bcurve: missing command (try 'bcurve --help')\n");
         return BC_EXIT_USAGE;
     }
+    if (strcmp(argv[1], "help") == 0 && argc > 2) { /* bcurve help CMD: CMD --help */
+        for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++) {
+            if (strcmp(argv[2], commands[i].name) == 0) {
+                char *help_argv[] = {argv[2], "--help", NULL};
+                return commands[i].run(2, help_argv);
+            }
+        }
+        fprintf(stderr, "bcurve: help: unknown command '%s' (try 'bcurve --help')\n", argv[2]);
+        return BC_EXIT_USAGE;
+    }
     if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 ||
         strcmp(argv[1], "help") == 0) {
         usage(stdout);
-        return BC_EXIT_OK;
+        return bc_stdout_finish("help") < 0 ? BC_EXIT_FAILURE : BC_EXIT_OK;
     }
     if (strcmp(argv[1], "--version") == 0) {
         printf("bcurve %s\n", BC_VERSION);
