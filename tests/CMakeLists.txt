@@ -50,6 +50,19 @@ foreach(case IN LISTS BC_ETCS_REF_CASES)
 endforeach()
 add_test(NAME cli_curves COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run-curves-cli-tests.sh
   $<TARGET_FILE:bcurve> ${PROJECT_SOURCE_DIR}/tests/data/etcs)
+# The rules every bcurve command shares (docs/cli.md): help CMD, aliases,
+# '-' outputs, output checks, write errors, progress, --csv, format keys.
+add_test(NAME cli_options COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run-options-tests.sh
+  $<TARGET_FILE:bcurve> ${PROJECT_SOURCE_DIR})
+
+# No tracked file points into the design-note folder a clone does not have
+# (scripts/check-no-shared-refs). OFF until the references are rewritten to
+# docs/ and tests/data/ (the rewrite script run at integration), then ON.
+option(BC_CHECK_SHARED_REFS "ctest no_shared_refs: fail on references outside the repository" OFF)
+if(BC_CHECK_SHARED_REFS)
+  add_test(NAME no_shared_refs COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-no-shared-refs
+    ${PROJECT_SOURCE_DIR})
+endif()
 
 # Formatting is part of the build's contract (STYLE.md).
 find_program(CLANG_FORMAT NAMES clang-format clang-format-14)

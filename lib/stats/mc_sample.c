@@ -363,6 +363,7 @@ int bc__mc_simulate_stops(const bc__mc_sampler *s, const bc__mc_tilt *tilt, uint
             nanosleep(&tick, NULL);
             progress(s->p.progress_ctx, atomic_load_explicit(&done, memory_order_relaxed), n);
         }
+        progress(s->p.progress_ctx, atomic_load_explicit(&done, memory_order_relaxed), n);
     }
     for (int k = 0; k < started; k++)
         pthread_join(tid[k], NULL);

@@ -592,12 +592,12 @@ static int write_candump(const feed_args *a, const bc_bcframes *bf, feed *f, wri
                       "large that they overflow?)",
                       a->run_path, w->first_nan_tau);
         return -1;
-    } else if (rc < 0) {
+    } else if (rc < 0 && !ferror(out.f)) {
         bc_out_abort(&out);
         bc_args_error(CMD, "--out: error writing '%s': %s", a->out_path, strerror(-rc));
         return -1;
     }
-    if (bc_out_close(&out, CMD, "--out") < 0)
+    if (bc_out_close(&out, CMD, "--out") < 0) /* a write error: names the stream's error */
         return -1;
     if (w->saturated > 0)
         fprintf(stderr,
