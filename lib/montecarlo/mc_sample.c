@@ -259,7 +259,7 @@ static void stop_record(const bc__mc_sampler *s, uint64_t seed, long i, const do
 {
     const bc_mc_params *p = &s->p;
     out->run = i;
-    out->stream_seed = bc_mc_stream_seed(seed, i);
+    out->stream_seed = bc_rng_stream_seed(seed, i);
     out->distance_m = res->stop_distance_m;
     out->time_s = res->stop_time_s;
     out->friction_z0 = x[BC__MC_Z0];

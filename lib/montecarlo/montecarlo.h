@@ -131,7 +131,7 @@ int bc_mc_run(const bc_train *t, const bc_mc_params *p, double *ret_d_m, bc_mc_r
  * (docs/formats.md "Monte Carlo stops"). */
 typedef struct bc_mc_stop {
     long run;             /* index i */
-    uint64_t stream_seed; /* bc_mc_stream_seed(seed, i): the stop's generator */
+    uint64_t stream_seed; /* bc_rng_stream_seed(seed, i): the stop's generator */
     double distance_m, time_s;
     double friction_z0; /* the train's common friction normal (0: friction not sampled) */
     /* Each source's factor (montecarlo.h "Sources") for a vehicle whose own
