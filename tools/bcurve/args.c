@@ -340,7 +340,7 @@ int bc_args_parse(const bc_cmd_spec *spec, int argc, char **argv, void *args)
     }
     if (check_required(spec, given) < 0)
         return BC_EXIT_USAGE;
-    if (spec->check && spec->check(spec->name, args, given) < 0)
+    if (spec->check && spec->check(spec, args, given) < 0)
         return BC_EXIT_USAGE;
     if (check_outputs(spec, args, given) < 0)
         return BC_EXIT_FAILURE;

@@ -84,9 +84,48 @@ typedef struct bc_cmd_spec {
     int (*positional)(const char *cmd, const char *arg, void *args);
     /* After all arguments: cross-option rules; 0 or -1 after a one-line
      * error. given: bit k set when opts[k] was given (bc_args_given). */
-    int (*check)(const char *cmd, void *args, unsigned long long given);
+    int (*check)(const struct bc_cmd_spec *spec, void *args, unsigned long long given);
     const char *tail; /* text after the options (exit codes), ends in '\n' */
 } bc_cmd_spec;
+
+/* Rows that several commands share (same name, range and meaning), for
+ * an argument struct T with the field given. */
+#define BC_OPT_ROW_TRAIN(T, field)                                                                 \
+    {                                                                                              \
+        "--train", NULL, BC_OPT_IN, offsetof(T, field), 0, 0, 0, BC_OPT_REQUIRED, NULL, "FILE",    \
+            "train file (brakecurve-train/1, docs/train-file.md)"                                  \
+    }
+#define BC_OPT_ROW_V0(T, field)                                                                    \
+    {                                                                                              \
+        "--v0-kmh", NULL, BC_OPT_NUM, offsetof(T, field), 0, 1e-3, 500.0, BC_OPT_REQUIRED, NULL,   \
+            "V", "speed at the brake command, 0 < V <= 500 km/h"                                   \
+    }
+#define BC_OPT_ROW_BRAKE(T, field, help)                                                           \
+    {                                                                                              \
+        "--brake", NULL, BC_OPT_BRAKE, offsetof(T, field), 0, 0, 0, BC_OPT_REQUIRED, NULL, "MODE", \
+            help                                                                                   \
+    }
+/* DDS: the train id (1..31 characters) and the domain (0..230). */
+#define BC_OPT_ROW_TRAIN_ID(T, field, flags, help)                                                 \
+    {                                                                                              \
+        "--train-id", NULL, BC_OPT_STR, offsetof(T, field), 0, 1, BC_DDS_TRAIN_ID_SIZE - 1, flags, \
+            NULL, "ID", help                                                                       \
+    }
+#define BC_OPT_ROW_DOMAIN(T, field, flags, help)                                                   \
+    {                                                                                              \
+        "--domain", NULL, BC_OPT_INT, offsetof(T, field), 0, 0, BC_DDS_DOMAIN_MAX, flags, NULL,    \
+            "N", help                                                                              \
+    }
+/* --rate X (old spelling --speed): X times real time. */
+#define BC_OPT_ROW_RATE(T, field, help)                                                            \
+    {                                                                                              \
+        "--rate", "--speed", BC_OPT_NUM, offsetof(T, field), 0, 0.01, 1000.0, 0, NULL, "X", help   \
+    }
+#define BC_OPT_ROW_QUIET(T, field)                                                                 \
+    {                                                                                              \
+        "--quiet", NULL, BC_OPT_FLAG, offsetof(T, field), 0, 0, 0, 0, NULL, NULL,                  \
+            "no progress on stderr (shown only when it is a terminal)"                             \
+    }
 
 #define BC_ARGS_MAX_OPTS 64
 /* bc_args_parse: go on with the command. Any other value is the exit code. */

@@ -44,8 +44,7 @@ static int opt_run(const char *cmd, const char *arg, void *args)
 
 #define F(field) offsetof(dg_args, field)
 static const bc_opt opts[] = {
-    {"--train", NULL, BC_OPT_IN, F(train_path), 0, 0, 0, BC_OPT_REQUIRED, NULL, "FILE",
-     "the model's train file"},
+    BC_OPT_ROW_TRAIN(dg_args, train_path),
     {"RUN.csv ...", NULL, BC_OPT_DOC, 0, 0, 0, 0, BC_OPT_LISTED_REQUIRED, NULL, NULL,
      "the measured runs (docs/formats.md section 1)"},
     {"--summary", NULL, BC_OPT_IN, F(summary_path), 0, 0, 0, BC_OPT_LISTED_REQUIRED, NULL,
@@ -65,13 +64,13 @@ static const bc_opt opts[] = {
      "effects named at most, 0..3 (default 3)"},
     {"--no-loo", NULL, BC_OPT_CLEAR, F(opt.leave_one_out), 0, 0, 0, 0, NULL, NULL,
      "skip the leave-one-run-out confirmation"},
-    {"--quiet", NULL, BC_OPT_FLAG, F(quiet), 0, 0, 0, 0, NULL, NULL,
-     "no progress on stderr (shown only when it is a terminal)"},
+    BC_OPT_ROW_QUIET(dg_args, quiet),
 };
 #undef F
 
-static int check_args(const char *cmd, void *args, unsigned long long given)
+static int check_args(const bc_cmd_spec *spec, void *args, unsigned long long given)
 {
+    const char *cmd = spec->name;
     (void)given;
     const dg_args *a = args;
     if ((a->n_runs == 0) == (a->summary_path == NULL)) {

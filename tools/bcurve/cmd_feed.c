@@ -96,16 +96,32 @@ static const bc_opt opts[] = {
      "constant confidence_over_m, 0..10000 m"},
     {"--under-m", NULL, BC_OPT_NUM, F(under_m), 0, 0.0, 10000.0, 0, NULL, "U",
      "constant confidence_under_m, 0..10000 m"},
-    {"--train-id", NULL, BC_OPT_STR, F(train_id), 0, 1, BC_DDS_TRAIN_ID_SIZE - 1, 0, NULL, "ID",
-     "with --dds: the train id of the samples, 1..31\ncharacters (default demo)"},
-    {"--domain", NULL, BC_OPT_INT, F(domain), 0, 0, BC_DDS_DOMAIN_MAX, 0, NULL, "N",
-     "with --dds: DDS domain id 0..230 (default 0)"},
-    {"--rate", "--speed", BC_OPT_NUM, F(speed), 0, 0.01, 1000.0, 0, NULL, "X",
-     "with --dds: publish X times faster than real time,\n0.01..1000 (default 1)"},
+    BC_OPT_ROW_TRAIN_ID(
+        feed_args, train_id, 0,
+        "with --dds: the train id of the samples, 1..31\ncharacters (default demo)"),
+    BC_OPT_ROW_DOMAIN(feed_args, domain, 0, "with --dds: DDS domain id 0..230 (default 0)"),
+    BC_OPT_ROW_RATE(feed_args, speed,
+                    "with --dds: publish X times faster than real time,\n0.01..1000 (default 1)"),
 };
 #undef F
 
-static int check_args(const char *cmd, void *args, unsigned long long given);
+static int check_args(const bc_cmd_spec *spec, void *args, unsigned long long given)
+{
+    const char *cmd = spec->name;
+    feed_args *a = args;
+    a->have_over = bc_args_given(spec, given, "--over-m");
+    a->have_under = bc_args_given(spec, given, "--under-m");
+    if (!a->run_path || (!a->out_path && !a->dds) || (a->out_path && !a->dbc_path)) {
+        bc_args_error(cmd, "RUN.csv and --dbc with --out, or --dds, are required (try 'bcurve "
+                           "feed --help')");
+        return -1;
+    }
+    if (a->out_path && a->dds && strcmp(a->out_path, "-") == 0) {
+        bc_args_error(cmd, "--dds with --out '-': write the log to a file");
+        return -1;
+    }
+    return 0;
+}
 
 static const bc_cmd_spec spec = {
     CMD,
@@ -173,22 +189,6 @@ static const bc_cmd_spec spec = {
 };
 
 /* RUN.csv and (--out with --dbc, or --dds). */
-static int check_args(const char *cmd, void *args, unsigned long long given)
-{
-    feed_args *a = args;
-    a->have_over = bc_args_given(&spec, given, "--over-m");
-    a->have_under = bc_args_given(&spec, given, "--under-m");
-    if (!a->run_path || (!a->out_path && !a->dds) || (a->out_path && !a->dbc_path)) {
-        bc_args_error(cmd, "RUN.csv and --dbc with --out, or --dds, are required (try 'bcurve "
-                           "feed --help')");
-        return -1;
-    }
-    if (a->out_path && a->dds && strcmp(a->out_path, "-") == 0) {
-        bc_args_error(cmd, "--dds with --out '-': write the log to a file");
-        return -1;
-    }
-    return 0;
-}
 
 static void args_default(feed_args *a)
 {

@@ -147,8 +147,9 @@ static int opt_name(const char *cmd, const char *arg, void *args)
 }
 
 /* NAME known, every input given an input of NAME, the required ones given. */
-static int check_args(const char *cmd, void *args, unsigned long long given)
+static int check_args(const bc_cmd_spec *spec, void *args, unsigned long long given)
 {
+    const char *cmd = spec->name;
     formula_args *a = args;
     a->given = (unsigned)(given & (BIT(IN_COUNT) - 1u));
     if (a->list) {

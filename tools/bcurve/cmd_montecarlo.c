@@ -137,12 +137,9 @@ static int opt_method(const char *cmd, const char *option, const char *val, void
             BC_OPT_HIDDEN, NULL, "R", NULL                                                         \
     }
 static const bc_opt opts[] = {
-    {"--train", NULL, BC_OPT_IN, F(train_path), 0, 0, 0, BC_OPT_REQUIRED, NULL, "FILE",
-     "train file (brakecurve-train/1)"},
-    {"--v0-kmh", NULL, BC_OPT_NUM, F(v0_kmh), 0, 1e-3, 500.0, BC_OPT_REQUIRED, NULL, "V",
-     "speed at the brake command, 0 < V <= 500 km/h"},
-    {"--brake", NULL, BC_OPT_BRAKE, F(mode), 0, 0, 0, BC_OPT_REQUIRED, NULL, "MODE",
-     "emergency or service (full service)"},
+    BC_OPT_ROW_TRAIN(mc_args, train_path),
+    BC_OPT_ROW_V0(mc_args, v0_kmh),
+    BC_OPT_ROW_BRAKE(mc_args, mode, "emergency or service (full service)"),
     {"--runs", NULL, BC_OPT_WHOLE, F(runs), 0, 2.0, (double)BC_MC_MAX_RUNS, BC_OPT_REQUIRED, NULL,
      "N", "number of simulated stops, 2..10000000"},
     {"--seed", NULL, BC_OPT_FN, 0, 0, 0, 0, BC_OPT_REQUIRED, opt_seed, "S",
@@ -203,14 +200,45 @@ static const bc_opt opts[] = {
     {"--csv", NULL, BC_OPT_OUT, F(csv_path), 0, 0, 0, 0, NULL, "FILE",
      "write the individual stops, one row per stop (run,\nstream, stop_distance_m, stop_time_s "
      "and the sampled\nfactors; docs/formats.md; '-': standard output)"},
-    {"--quiet", NULL, BC_OPT_FLAG, F(quiet), 0, 0, 0, 0, NULL, NULL,
-     "no progress on stderr (shown only when it is a terminal)"},
+    BC_OPT_ROW_QUIET(mc_args, quiet),
 };
 #undef CV
 #undef COR
 #undef F
 
-static int check_args(const char *cmd, void *args, unsigned long long given);
+static int check_args(const bc_cmd_spec *spec, void *args, unsigned long long given)
+{
+    const char *cmd = spec->name;
+    mc_args *a = args;
+    a->friction = (a->mask >> BC_MC_SOURCES) & 1u;
+    for (int k = 0; k < BC_MC_SOURCES; k++) {
+        if (!((a->mask >> k) & 1u))
+            a->source[k].cv = 0.0;
+    }
+    if (a->check && a->mode != BC_BRAKE_EMERGENCY) {
+        bc_args_error(cmd, "--check-curve: the derived model bounds emergency stops; use "
+                           "--brake emergency");
+        return -1;
+    }
+    if (a->check && a->curve_v_max_kmh > 0.0 && a->curve_v_max_kmh < a->v0_kmh) {
+        bc_args_error(cmd, "--curve-v-max-kmh: %g is below --v0-kmh %g", a->curve_v_max_kmh,
+                      a->v0_kmh);
+        return -1;
+    }
+    int have_confidence = bc_args_given(spec, given, "--confidence") ||
+                          bc_args_given(spec, given, "--confidence-pct");
+    if (!a->check && (have_confidence || a->method != BC_MC_CHECK_AUTO)) {
+        bc_args_error(cmd, "--confidence, --method and --importance need --check-curve");
+        return -1;
+    }
+    int outs = (a->svg_path && strcmp(a->svg_path, "-") == 0) +
+               (a->csv_path && strcmp(a->csv_path, "-") == 0);
+    if (outs > 1 || (outs == 1 && a->json)) {
+        bc_args_error(cmd, "one output only on standard output ('-' with --svg, --csv, --json)");
+        return -1;
+    }
+    return 0;
+}
 
 static const bc_cmd_spec spec = {
     CMD,
@@ -239,39 +267,6 @@ static const bc_cmd_spec spec = {
     "output not written, 2 wrong arguments, 3 --check-curve could not show that the\n"
     "curve holds (bound above 1 - C, or importance sampling degenerate).\n",
 };
-
-static int check_args(const char *cmd, void *args, unsigned long long given)
-{
-    mc_args *a = args;
-    a->friction = (a->mask >> BC_MC_SOURCES) & 1u;
-    for (int k = 0; k < BC_MC_SOURCES; k++) {
-        if (!((a->mask >> k) & 1u))
-            a->source[k].cv = 0.0;
-    }
-    if (a->check && a->mode != BC_BRAKE_EMERGENCY) {
-        bc_args_error(cmd, "--check-curve: the derived model bounds emergency stops; use "
-                           "--brake emergency");
-        return -1;
-    }
-    if (a->check && a->curve_v_max_kmh > 0.0 && a->curve_v_max_kmh < a->v0_kmh) {
-        bc_args_error(cmd, "--curve-v-max-kmh: %g is below --v0-kmh %g", a->curve_v_max_kmh,
-                      a->v0_kmh);
-        return -1;
-    }
-    int have_confidence = bc_args_given(&spec, given, "--confidence") ||
-                          bc_args_given(&spec, given, "--confidence-pct");
-    if (!a->check && (have_confidence || a->method != BC_MC_CHECK_AUTO)) {
-        bc_args_error(cmd, "--confidence, --method and --importance need --check-curve");
-        return -1;
-    }
-    int outs = (a->svg_path && strcmp(a->svg_path, "-") == 0) +
-               (a->csv_path && strcmp(a->csv_path, "-") == 0);
-    if (outs > 1 || (outs == 1 && a->json)) {
-        bc_args_error(cmd, "one output only on standard output ('-' with --svg, --csv, --json)");
-        return -1;
-    }
-    return 0;
-}
 
 static void args_default(mc_args *a)
 {

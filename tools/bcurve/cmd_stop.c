@@ -54,12 +54,9 @@ static int opt_friction(const char *cmd, const char *option, const char *val, vo
 
 #define F(field) offsetof(stop_args, field)
 static const bc_opt opts[] = {
-    {"--train", NULL, BC_OPT_IN, F(train_path), 0, 0, 0, BC_OPT_REQUIRED, NULL, "FILE",
-     "train file (brakecurve-train/1)"},
-    {"--v0-kmh", NULL, BC_OPT_NUM, F(v0_kmh), 0, 1e-3, 500.0, BC_OPT_REQUIRED, NULL, "V",
-     "speed at the brake command, 0 < V <= 500 km/h"},
-    {"--brake", NULL, BC_OPT_BRAKE, F(mode), 0, 0, 0, BC_OPT_REQUIRED, NULL, "MODE",
-     "emergency or service"},
+    BC_OPT_ROW_TRAIN(stop_args, train_path),
+    BC_OPT_ROW_V0(stop_args, v0_kmh),
+    BC_OPT_ROW_BRAKE(stop_args, mode, "emergency or service"),
     {"--demand", NULL, BC_OPT_NUM, F(demand), 0, 0.0, 1.0, BC_OPT_LO_OPEN, NULL, "D",
      "service brake demand, 0 < D <= 1 (default 1 = full\nservice); not allowed with emergency"},
     {"--gradient-permille", NULL, BC_OPT_NUM, F(grad_permille), 0, -100.0, 100.0, 0, NULL, "G",
@@ -94,7 +91,16 @@ static const bc_opt opts[] = {
 };
 #undef F
 
-static int check_args(const char *cmd, void *args, unsigned long long given);
+static int check_args(const bc_cmd_spec *spec, void *args, unsigned long long given)
+{
+    const char *cmd = spec->name;
+    const stop_args *a = args;
+    if (bc_args_given(spec, given, "--demand") && a->mode == BC_BRAKE_EMERGENCY) {
+        bc_args_error(cmd, "--demand applies to service braking only");
+        return -1;
+    }
+    return 0;
+}
 
 static const bc_cmd_spec spec = {
     CMD,
@@ -111,16 +117,6 @@ static const bc_cmd_spec spec = {
     "Exit codes: 0 stopped, 1 train file unreadable, no stop within --t-max-s or\n"
     "an output not written, 2 wrong arguments.\n",
 };
-
-static int check_args(const char *cmd, void *args, unsigned long long given)
-{
-    const stop_args *a = args;
-    if (bc_args_given(&spec, given, "--demand") && a->mode == BC_BRAKE_EMERGENCY) {
-        bc_args_error(cmd, "--demand applies to service braking only");
-        return -1;
-    }
-    return 0;
-}
 
 static void args_default(stop_args *a)
 {

@@ -222,8 +222,9 @@ static const bc_opt opts[] = {
 };
 #undef F
 
-static int check_args(const char *cmd, void *args, unsigned long long given)
+static int check_args(const bc_cmd_spec *spec, void *args, unsigned long long given)
 {
+    const char *cmd = spec->name;
     (void)given;
     const sweep_args *a = args;
     if (steps_of(a->duration_s, a->dt_s) < 1) {

@@ -90,8 +90,7 @@ static int opt_noise(const char *cmd, const char *option, const char *val, void 
 
 #define F(field) offsetof(synth_args, field)
 static const bc_opt opts[] = {
-    {"--train", NULL, BC_OPT_IN, F(train_path), 0, 0, 0, BC_OPT_REQUIRED, NULL, "FILE",
-     "the model's train file"},
+    BC_OPT_ROW_TRAIN(synth_args, train_path),
     {"--out", "--out-dir", BC_OPT_OUTDIR, F(out_dir), 0, 0, 0, BC_OPT_REQUIRED, NULL, "DIR",
      "output directory (created if missing)"},
     {"--run", NULL, BC_OPT_FN, 0, 0, 0, 0, BC_OPT_REQUIRED, opt_run, "SPEC",
@@ -120,7 +119,15 @@ static const bc_opt opts[] = {
 };
 #undef F
 
-static int check_args(const char *cmd, void *args, unsigned long long given);
+static int check_args(const bc_cmd_spec *spec, void *args, unsigned long long given)
+{
+    synth_args *a = args;
+    if (a->white)
+        a->synth.noise.phi_v = a->synth.noise.phi_p = 0.0;
+    if (bc_args_given(spec, given, "--phi-v"))
+        a->synth.noise.phi_v = a->phi_v;
+    return 0;
+}
 
 static const bc_cmd_spec spec = {
     CMD,
@@ -137,17 +144,6 @@ static const bc_cmd_spec spec = {
     "Exit codes: 0 written, 1 train unreadable, no stop or a file not written,\n"
     "2 wrong arguments.\n",
 };
-
-static int check_args(const char *cmd, void *args, unsigned long long given)
-{
-    (void)cmd;
-    synth_args *a = args;
-    if (a->white)
-        a->synth.noise.phi_v = a->synth.noise.phi_p = 0.0;
-    if (bc_args_given(&spec, given, "--phi-v"))
-        a->synth.noise.phi_v = a->phi_v;
-    return 0;
-}
 
 static int write_truth(const synth_args *a, const char *path)
 {

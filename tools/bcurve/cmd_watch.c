@@ -33,10 +33,9 @@ typedef struct watch_args {
 
 #define F(field) offsetof(watch_args, field)
 static const bc_opt opts[] = {
-    {"--train-id", NULL, BC_OPT_STR, F(train_id), 0, 1, BC_DDS_TRAIN_ID_SIZE - 1, BC_OPT_ONCE, NULL,
-     "ID", "only this train (1-31 characters; default: every train)"},
-    {"--domain", NULL, BC_OPT_INT, F(domain), 0, 0, BC_DDS_DOMAIN_MAX, BC_OPT_ONCE, NULL, "N",
-     "DDS domain id, 0..230 (default 0)"},
+    BC_OPT_ROW_TRAIN_ID(watch_args, train_id, BC_OPT_ONCE,
+                        "only this train (1-31 characters; default: every train)"),
+    BC_OPT_ROW_DOMAIN(watch_args, domain, BC_OPT_ONCE, "DDS domain id, 0..230 (default 0)"),
     {"--json", NULL, BC_OPT_FLAG, F(json), 0, 0, 0, 0, NULL, NULL,
      "one JSON object per line: \"topic\" and the sample's fields\nunder their IDL names, SI "
      "units, null for NaN"},

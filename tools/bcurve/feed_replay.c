@@ -71,19 +71,34 @@ static const bc_opt opts[] = {
      "support is an error."},
     {"--dbc", NULL, BC_OPT_IN, F(dbc_path), 0, 0, 0, 0, NULL, "FILE",
      "the CAN database (required with --dds)"},
-    {"--train-id", NULL, BC_OPT_STR, F(train_id), 0, 1, BC_DDS_TRAIN_ID_SIZE - 1, 0, NULL, "ID",
-     "with --dds: train id, 1..31 characters (default demo)"},
-    {"--domain", NULL, BC_OPT_INT, F(domain), 0, 0, BC_DDS_DOMAIN_MAX, 0, NULL, "N",
-     "with --dds: DDS domain id 0..230 (default 0)"},
-    {"--rate", "--speed", BC_OPT_NUM, F(rate), 0, 0.01, 1000.0, 0, NULL, "X",
-     "X times real time, 0.01..1000 (default 1)"},
+    BC_OPT_ROW_TRAIN_ID(replay_args, train_id, 0,
+                        "with --dds: train id, 1..31 characters (default demo)"),
+    BC_OPT_ROW_DOMAIN(replay_args, domain, 0, "with --dds: DDS domain id 0..230 (default 0)"),
+    BC_OPT_ROW_RATE(replay_args, rate, "X times real time, 0.01..1000 (default 1)"),
     {"--as-fast-as-possible", NULL, BC_OPT_FLAG, F(fast), 0, 0, 0, 0, NULL, NULL,
      "no waiting between frames (a DDS reader that keeps\nonly the newest sample sees few of "
      "them)"},
 };
 #undef F
 
-static int check_args(const char *cmd, void *args, unsigned long long given);
+static int check_args(const bc_cmd_spec *spec, void *args, unsigned long long given)
+{
+    const char *cmd = spec->name;
+    const replay_args *a = args;
+    if (!a->dds && !a->can_iface) {
+        bc_args_error(cmd, "--replay LOG needs --dds or --can IFACE");
+        return -1;
+    }
+    if (a->dds && !a->dbc_path) {
+        bc_args_error(cmd, "--replay with --dds needs --dbc FILE (to decode the frames)");
+        return -1;
+    }
+    if (bc_args_given(spec, given, "--rate") && a->fast) {
+        bc_args_error(cmd, "--rate and --as-fast-as-possible exclude each other");
+        return -1;
+    }
+    return 0;
+}
 
 static const bc_cmd_spec spec = {
     CMD,
@@ -106,24 +121,6 @@ static const bc_cmd_spec spec = {
     "not available (kernel without CAN, no such interface), DDS failed (no reader\n"
     "within 30 s, a write error), the output not written, 2 wrong arguments.\n",
 };
-
-static int check_args(const char *cmd, void *args, unsigned long long given)
-{
-    const replay_args *a = args;
-    if (!a->dds && !a->can_iface) {
-        bc_args_error(cmd, "--replay LOG needs --dds or --can IFACE");
-        return -1;
-    }
-    if (a->dds && !a->dbc_path) {
-        bc_args_error(cmd, "--replay with --dds needs --dbc FILE (to decode the frames)");
-        return -1;
-    }
-    if (bc_args_given(&spec, given, "--rate") && a->fast) {
-        bc_args_error(cmd, "--rate and --as-fast-as-possible exclude each other");
-        return -1;
-    }
-    return 0;
-}
 
 typedef struct replay {
     bc_dds dds;
