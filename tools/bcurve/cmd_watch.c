@@ -152,8 +152,10 @@ static void set_real(json_t *o, const char *key, double v)
     json_object_set_new(o, key, isfinite(v) ? json_real(v) : json_null());
 }
 
+/* One line per sample; the format key last, after topic and train_id. */
 static void emit(json_t *o)
 {
+    json_object_set_new(o, "format", json_string("brakecurve-watch/1"));
     char *s = json_dumps(o, JSON_COMPACT | JSON_PRESERVE_ORDER);
     if (s) {
         puts(s);
