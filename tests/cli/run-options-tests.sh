@@ -179,20 +179,24 @@ done
 
 # --- progress: on a terminal only, --quiet silences it ---------------------
 # script(1) gives the command a terminal; stderr then goes to it.
-PROG=("$BC" montecarlo --train "$ADE" --v0-kmh 50 --brake emergency --runs 2000 --seed 1 --threads 2)
-script -qec "${PROG[*]}" /dev/null > "$TMP/tty.txt" 2>&1
-grep -q 'bcurve montecarlo: 2000/2000 stops (100.0 %), .* stops/s, ETA' "$TMP/tty.txt" && ok "montecarlo: progress on a terminal, complete at the end" \
-  || bad "no progress on a terminal: $(head -c 400 "$TMP/tty.txt")"
-script -qec "${PROG[*]} --quiet" /dev/null > "$TMP/tty.txt" 2>&1
-grep -q 'ETA' "$TMP/tty.txt" && bad "--quiet still shows progress" || ok "montecarlo --quiet: no progress"
-grep -q '^mean ' "$TMP/tty.txt" && ok "--quiet keeps the result" || bad "--quiet result: $(head -c 300 "$TMP/tty.txt")"
-"${PROG[@]}" > /dev/null 2> "$TMP/err"
-[ ! -s "$TMP/err" ] && ok "montecarlo: no progress when stderr is not a terminal" || bad "stderr not a terminal: $(cat "$TMP/err")"
-script -qec "${DG[*]} --max-effects 1" /dev/null > "$TMP/tty.txt" 2>&1
-grep -q 'bcurve diagnose: 7/7 fits' "$TMP/tty.txt" && ok "diagnose: progress on a terminal, complete at the end" \
-  || bad "diagnose progress: $(head -c 400 "$TMP/tty.txt")"
-script -qec "${DG[*]} --max-effects 1 --quiet" /dev/null > "$TMP/tty.txt" 2>&1
-grep -q 'fits' "$TMP/tty.txt" && bad "diagnose --quiet shows progress" || ok "diagnose --quiet: no progress"
+if command -v script > /dev/null; then
+  PROG=("$BC" montecarlo --train "$ADE" --v0-kmh 50 --brake emergency --runs 2000 --seed 1 --threads 2)
+  script -qec "${PROG[*]}" /dev/null > "$TMP/tty.txt" 2>&1
+  grep -q 'bcurve montecarlo: 2000/2000 stops (100.0 %), .* stops/s, ETA' "$TMP/tty.txt" && ok "montecarlo: progress on a terminal, complete at the end" \
+    || bad "no progress on a terminal: $(head -c 400 "$TMP/tty.txt")"
+  script -qec "${PROG[*]} --quiet" /dev/null > "$TMP/tty.txt" 2>&1
+  grep -q 'ETA' "$TMP/tty.txt" && bad "--quiet still shows progress" || ok "montecarlo --quiet: no progress"
+  grep -q '^mean ' "$TMP/tty.txt" && ok "--quiet keeps the result" || bad "--quiet result: $(head -c 300 "$TMP/tty.txt")"
+  "${PROG[@]}" > /dev/null 2> "$TMP/err"
+  [ ! -s "$TMP/err" ] && ok "montecarlo: no progress when stderr is not a terminal" || bad "stderr not a terminal: $(cat "$TMP/err")"
+  script -qec "${DG[*]} --max-effects 1" /dev/null > "$TMP/tty.txt" 2>&1
+  grep -q 'bcurve diagnose: 7/7 fits' "$TMP/tty.txt" && ok "diagnose: progress on a terminal, complete at the end" \
+    || bad "diagnose progress: $(head -c 400 "$TMP/tty.txt")"
+  script -qec "${DG[*]} --max-effects 1 --quiet" /dev/null > "$TMP/tty.txt" 2>&1
+  grep -q 'fits' "$TMP/tty.txt" && bad "diagnose --quiet shows progress" || ok "diagnose --quiet: no progress"
+else
+  echo "# SKIP: script(1) not found: progress on a terminal not checked"
+fi
 
 # --- every JSON output names its format -------------------------------------
 has_format() { # has_format NAME FILE FORMAT
