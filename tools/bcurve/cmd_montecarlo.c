@@ -524,8 +524,10 @@ int bc_cmd_montecarlo(int argc, char **argv)
     p.dt_s = a.dt_s;
     p.friction = a.friction;
     memcpy(p.source, a.source, sizeof p.source);
-    p.progress = bc_progress_cb;
-    p.progress_ctx = &prog;
+    if (prog.enabled) { /* else the calling thread simulates a share of the stops */
+        p.progress = bc_progress_cb;
+        p.progress_ctx = &prog;
+    }
     bc_mc_result r;
     bc_mc_check c;
     rc = bc_mc_run_stops(t, &p, stops, d, &r);
