@@ -33,7 +33,7 @@
 #define DIRECTION_FORWARD 1
 
 typedef struct feed_args {
-    const char *run_path, *dbc_path, *out_path, *iface, *train_id;
+    const char *run_path, *dbc_path, *out_path, *iface, *train_id, *security;
     double start_epoch_s, period_ms, start_m, cruise_s, over_m, under_m, speed;
     int have_over, have_under, domain, dds;
 } feed_args;
@@ -95,6 +95,9 @@ static const bc_opt opts[] = {
     BC_OPT_ROW_DOMAIN(feed_args, domain, 0, "with --dds: DDS domain id 0..230 (default 0)"),
     BC_OPT_ROW_RATE(feed_args, speed,
                     "with --dds: publish X times faster than real time,\n0.01..1000 (default 1)"),
+    BC_OPT_ROW_SECURITY(feed_args, security,
+                        "with --dds: DDS Security with the identity bundle DIR\n(a sensor "
+                        "gateway's: docs/security.md)"),
 };
 #undef F
 
@@ -119,7 +122,8 @@ static int check_args(const bc_cmd_spec *spec, void *args, unsigned long long gi
 static const bc_cmd_spec spec = {
     CMD,
     "usage: bcurve feed RUN.csv --dbc FILE.dbc --out OUT.candump [OPTIONS]\n"
-    "       bcurve feed RUN.csv --dds [--train-id ID] [--domain N] [--rate X] [OPTIONS]\n"
+    "       bcurve feed RUN.csv --dds [--train-id ID] [--domain N] [--rate X]\n"
+    "                         [--security DIR] [OPTIONS]\n"
     "       bcurve feed --replay LOG ... (see 'bcurve feed --replay LOG --help')\n",
     "Turn a measured run (measured-run CSV v1, docs/formats.md section 1;\n"
     "e.g. the --trace of 'bcurve stop') into a candump -l log (docs/formats.md\n"
@@ -278,12 +282,16 @@ static int publish_dds(const feed_args *a, bc_timeline *f, int64_t period_us, ui
     c.domain_id = (int)a->domain;
     c.readers = 0;
     c.writers = BC_DDS_BIT(BC_DDS_SPEED_POSITION) | BC_DDS_BIT(BC_DDS_BRAKE_PIPE);
+    if (bc_args_dds_security(CMD, a->security, &c) < 0)
+        return -1;
     int rc = bc_dds_open(&dds, &c);
     if (rc < 0) {
         bc_args_error(CMD,
                       "--dds: domain %d: cannot create the participant (%s); check "
-                      "CYCLONEDDS_URI",
-                      c.domain_id, strerror(-rc));
+                      "CYCLONEDDS_URI%s",
+                      c.domain_id, strerror(-rc),
+                      rc == -EACCES ? " and the --security documents (Cyclone's message above)"
+                                    : "");
         return -1;
     }
     rc = bc_dds_wait_matched(&dds, BC_DDS_SPEED_POSITION, 1, DDS_MATCH_TIMEOUT_NS);

@@ -27,8 +27,9 @@ typedef struct watch_args {
     const char *train_id;
     int domain;
     int json;
-    long count;       /* 0: unlimited */
-    double timeout_s; /* 0: none */
+    long count;           /* 0: unlimited */
+    double timeout_s;     /* 0: none */
+    const char *security; /* identity bundle, NULL: none */
 } watch_args;
 
 #define F(field) offsetof(watch_args, field)
@@ -43,12 +44,17 @@ static const bc_opt opts[] = {
      "exit after N samples (both topics together), N >= 1"},
     {"--timeout-s", NULL, BC_OPT_NUM, F(timeout_s), 0, 0, 86400, BC_OPT_ONCE | BC_OPT_LO_OPEN, NULL,
      "T", "exit after T seconds, 0 < T <= 86400"},
+    BC_OPT_ROW_SECURITY(watch_args, security,
+                        "DDS Security with the identity bundle DIR (identity_ca.pem,\ncert.pem, "
+                        "key.pem, permissions_ca.pem, governance.p7s,\npermissions.p7s: "
+                        "docs/security.md), e.g. the display's"),
 };
 #undef F
 
 static const bc_cmd_spec spec = {
     CMD,
-    "usage: bcurve watch [--train-id ID] [--domain N] [--json] [--count N] [--timeout-s T]\n",
+    "usage: bcurve watch [--train-id ID] [--domain N] [--json] [--count N] [--timeout-s T]\n"
+    "                    [--security DIR]\n",
     "Subscribe to the DDS topics brakecurve/SupervisionLimits and brakecurve/Health\n"
     "(docs/dds.md) and print one line per sample as it arrives: for the limits the\n"
     "train, cycle, status, monitoring type, estimated, permitted and EBI speeds\n"
@@ -266,7 +272,7 @@ static long drain(bc_dds *dds, bool json, long left)
 
 int bc_cmd_watch(int argc, char **argv)
 {
-    watch_args a = {NULL, 0, 0, 0, 0.0};
+    watch_args a = {NULL, 0, 0, 0, 0.0, NULL};
     int rc = bc_args_parse(&spec, argc, argv, &a);
     if (rc != BC_ARGS_CONTINUE)
         return rc;
@@ -278,7 +284,9 @@ int bc_cmd_watch(int argc, char **argv)
     cfg.readers = BC_DDS_BIT(BC_DDS_SUPERVISION_LIMITS) | BC_DDS_BIT(BC_DDS_HEALTH);
     cfg.writers = 0;
     cfg.reader_depth = WATCH_DEPTH;
-    bc_dds dds;
+    if (bc_args_dds_security(CMD, a.security, &cfg) < 0)
+        return BC_EXIT_FAILURE;
+    static bc_dds dds;
     rc = bc_dds_open(&dds, &cfg);
     if (rc < 0) {
         fprintf(stderr, "bcurve: DDS domain %d: cannot subscribe: %s\n", a.domain, strerror(-rc));

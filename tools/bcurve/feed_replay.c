@@ -28,7 +28,7 @@
 #define DDS_MATCH_TIMEOUT_NS INT64_C(30000000000)
 
 typedef struct replay_args {
-    const char *log_path, *dbc_path, *can_iface, *train_id;
+    const char *log_path, *dbc_path, *can_iface, *train_id, *security;
     double rate;
     int domain, dds, fast;
 } replay_args;
@@ -75,6 +75,9 @@ static const bc_opt opts[] = {
                         "with --dds: train id, 1..31 characters (default demo)"),
     BC_OPT_ROW_DOMAIN(replay_args, domain, 0, "with --dds: DDS domain id 0..230 (default 0)"),
     BC_OPT_ROW_RATE(replay_args, rate, "X times real time, 0.01..1000 (default 1)"),
+    BC_OPT_ROW_SECURITY(replay_args, security,
+                        "with --dds: DDS Security with the identity bundle DIR\n(a sensor "
+                        "gateway's: docs/security.md)"),
     {"--as-fast-as-possible", NULL, BC_OPT_FLAG, F(fast), 0, 0, 0, 0, NULL, NULL,
      "no waiting between frames (a DDS reader that keeps\nonly the newest sample sees few of "
      "them)"},
@@ -103,7 +106,7 @@ static int check_args(const bc_cmd_spec *spec, void *args, unsigned long long gi
 static const bc_cmd_spec spec = {
     CMD,
     "usage: bcurve feed --replay LOG --dds --dbc FILE.dbc [--train-id ID] [--domain N]\n"
-    "                   [--rate X | --as-fast-as-possible]\n"
+    "                   [--rate X | --as-fast-as-possible] [--security DIR]\n"
     "       bcurve feed --replay LOG --can IFACE [--rate X | --as-fast-as-possible]\n",
     "Pace an existing candump -l log (docs/formats.md section 2; e.g. the\n"
     "--out of 'bcurve feed RUN.csv' or sim-feeds/demo/demo.candump) with its own\n"
@@ -233,6 +236,8 @@ static int open_outputs(const replay_args *a, replay *r, bc_dbc *db)
     c.domain_id = (int)a->domain;
     c.readers = 0;
     c.writers = BC_DDS_BIT(BC_DDS_SPEED_POSITION) | BC_DDS_BIT(BC_DDS_BRAKE_PIPE);
+    if (bc_args_dds_security(CMD, a->security, &c) < 0)
+        return -1;
     int rc = bc_dds_open(&r->dds, &c);
     if (rc < 0) {
         bc_args_error(CMD,
@@ -344,7 +349,7 @@ int bc_feed_print_json(json_t *o)
 
 int bc_feed_replay(int argc, char **argv)
 {
-    replay_args a = {NULL, NULL, NULL, "demo", 1.0, 0, 0, 0};
+    replay_args a = {NULL, NULL, NULL, "demo", NULL, 1.0, 0, 0, 0};
     int rc = bc_args_parse(&spec, argc, argv, &a);
     if (rc != BC_ARGS_CONTINUE)
         return rc;
