@@ -56,15 +56,15 @@ static const bc_opt opts[] = {
     {"--replay", NULL, BC_OPT_IN, F(log_path), 0, 0, 0, BC_OPT_REQUIRED, NULL, "LOG",
      "the candump log"},
     {"--dds", NULL, BC_OPT_FLAG, F(dds), 0, 0, 0, BC_OPT_LISTED_REQUIRED, NULL, NULL,
-     "decode the frames through the DBC (messages BC_Odometry,\nBC_Position, BC_Brake; "
-     "sim-feeds/can/README.md) and publish the\ndaemon's DDS inputs (docs/dds.md): one "
-     "SpeedPosition sample per\nBC_Position frame, with the latest BC_Odometry frame's speed "
-     "and\nacceleration (fronts: front - confidence_under_m, front, front +\nconfidence_over_m; "
-     "quality from the frames' status: valid,\ndegraded, else invalid; flag simulated; counter +1 "
-     "per sample;\nsource time the log time), and one BrakePipe sample per BC_Brake\nframe. Frames "
-     "with a bad CRC or of other ids are not published and\nare counted. Publishing starts when "
-     "the "
-     "first reader of\nSpeedPosition (a daemon) has matched, waiting at most 30 s."},
+     "decode the frames through the DBC (messages\nBC_Odometry, BC_Position, BC_Brake; "
+     "sim-feeds/can/\nREADME.md) and publish the daemon's DDS inputs\n(docs/dds.md): one "
+     "SpeedPosition sample per\nBC_Position frame, with the latest BC_Odometry\nframe's speed "
+     "and acceleration (fronts: front -\nconfidence_under_m, front, front + "
+     "confidence_over_m;\nquality from the frames' status: valid, degraded,\nelse invalid; flag "
+     "simulated; counter +1 per sample;\nsource time the time of publication, as a sensor\n"
+     "gateway stamps it), and one BrakePipe sample per\nBC_Brake frame. Frames with a bad CRC or "
+     "of other ids\nare not published and are counted. Publishing starts\nwhen the first reader "
+     "of SpeedPosition (a daemon) has\nmatched, waiting at most 30 s."},
     {"--can", NULL, BC_OPT_FN, 0, 0, 0, 0, BC_OPT_LISTED_REQUIRED, opt_can, "IFACE",
      "or: write every data and remote frame to the SocketCAN\ninterface IFACE (classic frames; CAN "
      "FD frames and error\nframes of the log are not sent and are counted). A kernel\nwithout CAN "
@@ -149,6 +149,15 @@ static brakecurve_SpeedQuality quality_of(uint8_t a, uint8_t b)
     return brakecurve_QUALITY_INVALID;
 }
 
+/* The time of publication (UNIX epoch): a replayed frame is measured now
+ * for its reader, which judges freshness by it (docs/daemon.md). */
+static int64_t wall_now_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
+
 /* One frame onto DDS: 0, or a negative errno of a write. */
 static int publish_frame(replay *r, const bc_can_frame *f)
 {
@@ -167,7 +176,7 @@ static int publish_frame(replay *r, const bc_can_frame *f)
         if (rc == 0 && r->have_odometry) {
             brakecurve_SpeedPosition *s = &r->sp;
             bc_dds_sample_init(&r->dds, BC_DDS_SPEED_POSITION, s);
-            s->source_time_ns = f->t_us * 1000;
+            s->source_time_ns = wall_now_ns();
             s->counter = r->sp_counter++;
             s->d_est_front_m = p.front_position_m;
             s->d_min_safe_front_m = p.front_position_m - p.confidence_under_m;
@@ -188,7 +197,7 @@ static int publish_frame(replay *r, const bc_can_frame *f)
         rc = bc_bcframes_decode_brake(&r->bf, f, &b);
         if (rc == 0) {
             bc_dds_sample_init(&r->dds, BC_DDS_BRAKE_PIPE, &r->bp);
-            r->bp.source_time_ns = f->t_us * 1000;
+            r->bp.source_time_ns = wall_now_ns();
             r->bp.counter = r->bp_counter++;
             r->bp.p_kpa = b.brake_pipe_kpa;
             int w = bc_dds_write_brake_pipe(&r->dds, &r->bp);
