@@ -362,6 +362,7 @@ int bc_mc_derive_gamma(const bc_train *t, const bc_mc_params *p, const bc_mc_der
     pp.v0_mps = dp->v_max_mps;
     pp.n_runs = dp->n_plain;
     pp.seed = dp->seed;
+    pp.progress = NULL; /* the derivation reports none */
     if (bc__mc_params_check(&pp) < 0 || pp.mode != BC_BRAKE_EMERGENCY)
         return -EINVAL;
     p = &pp;

@@ -116,4 +116,9 @@ int bc__mc_speeds(double v_max, double *v0);
 /* The standard normal quantile of p in (0.5, 1). */
 double bc__mc_normal_upper_quantile(double p);
 
+/* bc__mc_simulate, and stops (if not NULL) each stop's record
+ * (montecarlo.h bc_mc_stop). Reports progress through s->p.progress. */
+int bc__mc_simulate_stops(const bc__mc_sampler *s, const bc__mc_tilt *tilt, uint64_t seed, long n,
+                          double *d, double *lw, double *x, bc_mc_stop *stops);
+
 #endif

@@ -4,8 +4,10 @@
 #include <errno.h>
 #include <math.h>
 #include <pthread.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "montecarlo/mc_internal.h"
 #include "stats/rng.h"
@@ -181,7 +183,7 @@ static void draw_sources(const bc__mc_sampler *s, const bc__mc_tilt *tl, bc_rng 
     work->pipe.propagation_mps = t->pipe.propagation_mps / f_common[BC_MC_PIPE];
 }
 
-/* Friction variates under the proposal into v, applied to work. */
+/* Friction variates under the proposal, applied to work. */
 static void draw_friction(const bc__mc_sampler *s, const bc__mc_tilt *tl, bc_rng *r, bc_train *work,
                           double *lw, double *x, bc_gamma_variates *ret_v)
 {
@@ -241,6 +243,39 @@ void bc__mc_work_init(const bc__mc_sampler *s, bc_train *work)
     }
 }
 
+typedef struct job {
+    const bc__mc_sampler *s;
+    const bc__mc_tilt *tilt;
+    uint64_t seed;
+    long lo, hi;
+    double *d, *lw, *x;
+    bc_mc_stop *stops;
+    atomic_long *done;    /* stops finished by all ranges */
+    atomic_int *finished; /* ranges finished */
+    int rc;
+} job;
+
+/* The record of stop i from its variates x (montecarlo.h bc_mc_stop). */
+static void stop_record(const bc__mc_sampler *s, uint64_t seed, long i, const double *x,
+                        const bc_stop_result *res, bc_mc_stop *out)
+{
+    const bc_mc_params *p = &s->p;
+    out->run = i;
+    out->stream_seed = bc_rng_stream_seed(seed, i);
+    out->distance_m = res->stop_distance_m;
+    out->time_s = res->stop_time_s;
+    out->friction_z0 = x[BC__MC_Z0];
+    for (int k = 0; k < BC_MC_SOURCES; k++) {
+        const double cv = p->source[k].cv;
+        double e = x[BC__MC_SC + k];
+        if (per_vehicle(p, k)) {
+            const double rho = p->source[k].correlation;
+            e = sqrt(rho) * e + sqrt(1.0 - rho) * x[BC__MC_SV + k];
+        }
+        out->factor[k] = cv > 0.0 ? lognormal_factor(cv, e) : 1.0;
+    }
+}
+
 int bc__mc_worker_init(const bc__mc_sampler *s, bc_train **ret_work, bc_stop_plan **ret_plan)
 {
     bc_train *work = malloc(sizeof *work);
@@ -252,45 +287,100 @@ int bc__mc_worker_init(const bc__mc_sampler *s, bc_train **ret_work, bc_stop_pla
     return bc_stop_plan_create(work, &s->cfg, ret_plan);
 }
 
-typedef struct job {
-    const bc__mc_sampler *s;
-    const bc__mc_tilt *tilt;
-    uint64_t seed;
-    double *d, *lw, *x;
-} job;
-
 /* Stops lo..hi-1 on a private copy of the train and a private plan (one
- * for all stops when the draws share it, else rebuilt for every stop).
- * The first error ends the range. */
-static int run_range(void *arg, long lo, long hi)
+ * for all stops when the draws share it, else rebuilt in place for every
+ * stop). The first error ends the range. */
+static void *run_range(void *arg)
 {
     job *j = arg;
     const bc__mc_sampler *s = j->s;
     bc_train *work;
     bc_stop_plan *plan;
-    int rc = bc__mc_worker_init(s, &work, &plan);
-    for (long i = lo; i < hi && rc == 0; i++) {
+    j->rc = bc__mc_worker_init(s, &work, &plan);
+    for (long i = j->lo; i < j->hi && j->rc == 0; i++) {
         double lw, x[BC__MC_NVAR];
         bc__mc_draw_stop(s, j->tilt, j->seed, i, work, &lw, x, NULL);
         bc_stop_result res;
-        /* a plan per stop unless the draws share one: rebuilt in place */
-        rc = s->shared_plan ? 0 : bc_stop_plan_update(plan, work);
-        if (rc == 0)
-            rc = bc_stop_plan_run(plan, s->p.v0_mps, NULL, NULL, &res);
-        if (rc == -ETIME && s->etime_infinite) {
-            rc = 0;
+        j->rc = s->shared_plan ? 0 : bc_stop_plan_update(plan, work);
+        if (j->rc == 0)
+            j->rc = bc_stop_plan_run(plan, s->p.v0_mps, NULL, NULL, &res);
+        if (j->rc == -ETIME && s->etime_infinite) {
+            j->rc = 0;
             res.stop_distance_m = INFINITY;
         }
-        if (rc != 0)
+        if (j->rc != 0)
             break;
         j->d[i] = res.stop_distance_m;
         if (j->lw)
             j->lw[i] = lw;
         if (j->x)
             memcpy(j->x + (size_t)i * BC__MC_NVAR, x, sizeof x);
+        if (j->stops)
+            stop_record(s, j->seed, i, x, &res, &j->stops[i]);
+        atomic_fetch_add_explicit(j->done, 1, memory_order_relaxed);
     }
     bc_stop_plan_destroy(plan);
     free(work);
+    atomic_fetch_add_explicit(j->finished, 1, memory_order_release);
+    return NULL;
+}
+
+int bc__mc_simulate(const bc__mc_sampler *s, const bc__mc_tilt *tilt, uint64_t seed, long n,
+                    double *d, double *lw, double *x)
+{
+    return bc__mc_simulate_stops(s, tilt, seed, n, d, lw, x, NULL);
+}
+
+/* With a progress callback the calling thread reports while the ranges run
+ * on threads of their own; without, it takes the last range itself. */
+int bc__mc_simulate_stops(const bc__mc_sampler *s, const bc__mc_tilt *tilt, uint64_t seed, long n,
+                          double *d, double *lw, double *x, bc_mc_stop *stops)
+{
+    atomic_long done;
+    atomic_int finished;
+    atomic_init(&done, 0);
+    atomic_init(&finished, 0);
+    const bc_mc_progress_fn progress = s->p.progress;
+    const int nt = s->p.n_threads < n ? s->p.n_threads : (int)n;
+    job *jobs = calloc((size_t)nt, sizeof *jobs);
+    pthread_t *tid = calloc((size_t)nt, sizeof *tid);
+    int rc = jobs && tid ? 0 : -ENOMEM;
+    int started = 0;
+    for (int k = 0; k < nt && rc == 0; k++) {
+        job *j = &jobs[k];
+        j->s = s;
+        j->tilt = tilt;
+        j->seed = seed;
+        j->lo = n * k / nt;
+        j->hi = n * (k + 1) / nt;
+        j->d = d;
+        j->lw = lw;
+        j->x = x;
+        j->stops = stops;
+        j->done = &done;
+        j->finished = &finished;
+        if (k == nt - 1 && !progress) {
+            run_range(j); /* the calling thread takes the last range */
+        } else if (pthread_create(&tid[k], NULL, run_range, j) != 0) {
+            rc = -EAGAIN;
+        } else {
+            started++;
+        }
+    }
+    if (progress) {
+        const struct timespec tick = {0, 100000000L};
+        while (atomic_load_explicit(&finished, memory_order_acquire) < started) {
+            nanosleep(&tick, NULL);
+            progress(s->p.progress_ctx, atomic_load_explicit(&done, memory_order_relaxed), n);
+        }
+        progress(s->p.progress_ctx, atomic_load_explicit(&done, memory_order_relaxed), n);
+    }
+    for (int k = 0; k < started; k++)
+        pthread_join(tid[k], NULL);
+    for (int k = 0; k < nt && rc == 0; k++) /* lowest range's error first */
+        rc = jobs[k].rc;
+    free(tid);
+    free(jobs);
     return rc;
 }
 
@@ -336,11 +426,4 @@ int bc__mc_for_ranges(int n_threads, long n, int (*fn)(void *ctx, long lo, long 
     free(tid);
     free(rs);
     return rc;
-}
-
-int bc__mc_simulate(const bc__mc_sampler *s, const bc__mc_tilt *tilt, uint64_t seed, long n,
-                    double *d, double *lw, double *x)
-{
-    job j = {.s = s, .tilt = tilt, .seed = seed, .d = d, .lw = lw, .x = x};
-    return bc__mc_for_ranges(s->p.n_threads, n, run_range, &j);
 }
