@@ -55,7 +55,8 @@ n="$(count "$TMP/can.count")"
 [ "$rc" -eq 0 ] && [ "$n" = 0 ] && ok "CAN inputs, DDS out: 0 allocations in the loop over 50 cycles" \
   || bad "CAN inputs: $n allocations in the loop thread (expected 0)"
 
-# --- 2. DDS inputs: the feed publishes a KORAIL run, the daemon runs 150 cycles
+# --- 2. DDS inputs: the feed publishes a KORAIL run, the daemon runs 100 cycles, counted
+# from 4.5 s to 9 s (as section 3: start-up derives the model, a few seconds)
 sed -e 's|"can": {[^}]*}|"dds": true|' "$TMP/can.conf" > "$TMP/dds.conf"
 "$BC" stop --train "$SRC/sim-feeds/trains/korail-7600-20flat.json" --v0-kmh 80 --brake emergency \
   --trace "$TMP/k.csv" > /dev/null
@@ -63,10 +64,10 @@ sed -e 's|"can": {[^}]*}|"dds": true|' "$TMP/can.conf" > "$TMP/dds.conf"
   > "$TMP/feed.out" 2> "$TMP/feed.err" &
 pids+=($!)
 sleep 0.5
-BC_ALLOC_FROM_MS=10000 BC_ALLOC_TO_MS=14500 BC_ALLOC_OUT="$TMP/dds.count" LD_PRELOAD="$SHIM" \
-  "$D" --config "$TMP/dds.conf" --cycles 150 --record "$TMP/rec.jsonl" > "$TMP/d2.out" 2> "$TMP/d2.err"
+BC_ALLOC_FROM_MS=4500 BC_ALLOC_TO_MS=9000 BC_ALLOC_OUT="$TMP/dds.count" LD_PRELOAD="$SHIM" \
+  "$D" --config "$TMP/dds.conf" --cycles 100 --record "$TMP/rec.jsonl" > "$TMP/d2.out" 2> "$TMP/d2.err"
 rc=$?
-[ "$rc" -eq 0 ] && ok "daemon with DDS inputs ran 150 cycles (exit 0)" || bad "daemon exit $rc: $(cat "$TMP/d2.err")"
+[ "$rc" -eq 0 ] && ok "daemon with DDS inputs ran 100 cycles (exit 0)" || bad "daemon exit $rc: $(cat "$TMP/d2.err")"
 accepted="$(grep '"topic":"Health"' "$TMP/rec.jsonl" | tail -n 1 | sed -n 's/.*"speed_position":{"accepted":\([0-9]*\).*/\1/p')"
 [ "${accepted:-0}" -gt 20 ] && ok "DDS odometry accepted ($accepted samples)" || bad "DDS odometry accepted: ${accepted:-none}"
 n="$(count "$TMP/dds.count")"
