@@ -272,8 +272,8 @@ static void a_non_numeric_cell_is_rejected_with_its_line(void **state)
 {
     (void)state;
     const char *head = "# measured run v1\nt_s,v_mps,a_mps2\n0,10,0\n";
-    static const char *const bad[] = {"abc",   "nan", "inf", "0x10", "1,5", "1.2.3",
-                                      "\"1\"", "1e",  "-",   ".",    "1 2", "e5"};
+    static const char *const bad[] = {"abc",   "nanx", "inf", "0x10", "1,5", "1.2.3",
+                                      "\"1\"", "1e",   "-",   ".",    "1 2", "e5"};
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         char text[256];
         snprintf(text, sizeof text, "%s1,9,%s\n", head, bad[i]);
@@ -290,14 +290,96 @@ static void a_non_numeric_cell_is_rejected_with_its_line(void **state)
     assert_true(strncmp(err, "run.csv:4: column 2 (v_mps): ", 29) == 0);
 }
 
-static void time_must_increase_strictly(void **state)
+static void decreasing_time_is_rejected_with_both_lines(void **state)
 {
     (void)state;
-    parse_fails("# measured run v1\nt_s,v_mps\n0,10\n# c\n0.5,9\n0.5,8\n", -EINVAL, 6,
-                "t_s 0.5 is not greater than 0.5 on line 5");
     parse_fails("# measured run v1\nt_s,v_mps\n0,10\n1,9\n0.9,8\n", -EINVAL, 5,
-                "t_s 0.9 is not greater than 1 on line 4");
-    parse_fails("# measured run v1\nt_s,v_mps\n0,10\n,9\n", -EINVAL, 4, "column 1 (t_s) is empty");
+                "t_s 0.9 is less than 1 on line 4 (t_s must not decrease)");
+    parse_fails("# measured run v1\nt_s,v_mps\n0,10\n# c\n0.5,9\n0.5,8\n0.4,7\n", -EINVAL, 7,
+                "t_s 0.4 is less than 0.5 on line 6");
+}
+
+static void repeated_stamps_are_merged_the_later_row_winning(void **state)
+{
+    (void)state;
+    bc_measured_run run;
+    parse_ok("# measured run v1\n"
+             "t_s,v_mps,a_mps2\n"
+             "0,10,-0.1\n"
+             "0.5,9,-0.9\n"
+             "0.5,8.9,\n" /* line 5: the later speed wins, the empty cell keeps -0.9 */
+             "1,8,-1\n"
+             "1,7.9,-1.1\n" /* line 7 */
+             "1,7.8,-1.2\n",
+             &run);
+    assert_int_equal(run.n_rows, 3);
+    assert_int_equal(run.n_repeated, 3);
+    assert_int_equal(run.first_repeated_line, 5);
+    assert_near(run.rows[1].v_mps, 8.9, 0.0);
+    assert_near(run.rows[1].a_mps2, -0.9, 0.0);
+    assert_near(run.rows[2].v_mps, 7.8, 0.0);
+    assert_near(run.rows[2].a_mps2, -1.2, 0.0);
+    bc_measured_run_free(&run);
+}
+
+static void rows_without_time_are_dropped_and_counted(void **state)
+{
+    (void)state;
+    bc_measured_run run;
+    parse_ok("# measured run v1\nt_s,v_mps\n0,10\n,9\nNaN,8.5\n1,8\n", &run);
+    assert_int_equal(run.n_rows, 2);
+    assert_int_equal(run.n_untimed, 2);
+    assert_int_equal(run.first_untimed_line, 4);
+    assert_near(run.rows[1].v_mps, 8.0, 0.0);
+    bc_measured_run_free(&run);
+}
+
+static void nan_cells_are_not_measured(void **state)
+{
+    (void)state;
+    bc_measured_run run;
+    parse_ok("# measured run v1\nt_s,v_mps,p_bc_bar\n0,NaN,nan\n1,9,NAN\n2,8,1.5\n", &run);
+    assert_int_equal(run.n_rows, 3);
+    assert_true(isnan(run.rows[0].v_mps));
+    assert_true(isnan(run.rows[0].p_bc_bar));
+    assert_true(isnan(run.rows[1].p_bc_bar));
+    assert_near(run.rows[2].p_bc_bar, 1.5, 0.0);
+    bc_measured_run_free(&run);
+}
+
+static void header_units_semicolons_and_tabs_are_accepted(void **state)
+{
+    (void)state;
+    bc_measured_run run;
+    parse_ok("# measured run v1\n"
+             "t_s [s]; v_mps (m/s) ;a_mps2 [m/s^2];p_bc_bar [bar];wheel [rpm]\n"
+             "0;22,5;-0,25;0;100\n"
+             "0,1;22,4;-1e-1;NaN;99\n",
+             &run);
+    assert_int_equal(run.separator, ';');
+    assert_int_equal(run.n_rows, 2);
+    assert_near(run.rows[0].v_mps, 22.5, 0.0); /* ',' is the decimal point with ';' */
+    assert_near(run.rows[0].a_mps2, -0.25, 0.0);
+    assert_near(run.rows[1].t_s, 0.1, 0.0);
+    assert_true(isnan(run.rows[1].p_bc_bar));
+    assert_int_equal(run.n_unknown, 1);
+    assert_string_equal(run.unknown[0], "wheel [rpm]");
+    bc_measured_run_free(&run);
+
+    parse_ok("# measured run v1\nt_s\tv_mps\ts_m (m)\n0\t10\t0\n0.5\t9.5\t4.9\n", &run);
+    assert_int_equal(run.separator, '\t');
+    assert_int_equal(run.n_rows, 2);
+    assert_near(run.rows[1].s_m, 4.9, 0.0);
+    assert_true(bc_measured_has(&run, BC_MEASURED_S_M));
+    bc_measured_run_free(&run);
+}
+
+static void a_unit_that_is_not_the_columns_is_rejected(void **state)
+{
+    (void)state;
+    parse_fails("# measured run v1\nt_s [s],v_mps [km/h]\n", -EINVAL, 2,
+                "header column 2 'v_mps [km/h]': unit 'km/h' is not that of v_mps (m/s)");
+    parse_fails("# measured run v1\nt_s [ms],v_mps\n", -EINVAL, 2, "unit 'ms' is not that of t_s");
 }
 
 static void a_missing_required_column_is_rejected(void **state)
@@ -307,6 +389,8 @@ static void a_missing_required_column_is_rejected(void **state)
                 "lacks the required column t_s");
     parse_fails("# measured run v1\nt_s,speed\n0,10\n", -EINVAL, 2,
                 "lacks the required column v_mps");
+    parse_fails("# measured run v1\ntime [s];speed [km/h]\n0;10\n", -EINVAL, 2,
+                "the header found: 'time [s];speed [km/h]'");
 }
 
 static void bad_headers_and_cell_counts_are_rejected(void **state)
@@ -367,7 +451,12 @@ int main(void)
         cmocka_unit_test(reading_a_file_and_a_missing_file),
         cmocka_unit_test(a_missing_or_wrong_version_line_is_rejected),
         cmocka_unit_test(a_non_numeric_cell_is_rejected_with_its_line),
-        cmocka_unit_test(time_must_increase_strictly),
+        cmocka_unit_test(decreasing_time_is_rejected_with_both_lines),
+        cmocka_unit_test(repeated_stamps_are_merged_the_later_row_winning),
+        cmocka_unit_test(rows_without_time_are_dropped_and_counted),
+        cmocka_unit_test(nan_cells_are_not_measured),
+        cmocka_unit_test(header_units_semicolons_and_tabs_are_accepted),
+        cmocka_unit_test(a_unit_that_is_not_the_columns_is_rejected),
         cmocka_unit_test(a_missing_required_column_is_rejected),
         cmocka_unit_test(bad_headers_and_cell_counts_are_rejected),
         cmocka_unit_test(out_of_range_enumerations_are_rejected),

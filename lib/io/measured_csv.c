@@ -31,6 +31,7 @@ typedef struct parser {
     size_t prev_line; /* line of the previous row */
     const char *prev_t_text;
     size_t prev_t_len;
+    char sep;                            /* cell separator: ',', ';' or '\t' (from the header) */
     size_t n_cols;                       /* header columns */
     int col_of[BC_MEASURED_MAX_COLUMNS]; /* header column -> bc_measured_col, or -1 */
     bc_measured_run run;
@@ -198,14 +199,88 @@ static int parse_comment(parser *p, const char *s, size_t n)
     }
 }
 
+/* The separator of the file: the most frequent of ',', ';' and tab in the
+ * header line (',' on a tie or when there is none). */
+static char header_separator(const char *s, size_t n)
+{
+    size_t comma = 0, semi = 0, tab = 0;
+    for (size_t i = 0; i < n; i++) {
+        comma += s[i] == ',';
+        semi += s[i] == ';';
+        tab += s[i] == '\t';
+    }
+    if (semi > comma && semi >= tab)
+        return ';';
+    if (tab > comma && tab > semi)
+        return '\t';
+    return ',';
+}
+
+/* Spellings of the unit accepted after a known column's name. */
+static const char *const col_units[BC_MEASURED_COLS][5] = {
+    {"s", NULL},      {"m/s", "mps", NULL},
+    {"m", NULL},      {"m/s^2", "m/s2", "m/s\xC2\xB2", "mps2", NULL},
+    {"bar", NULL},    {"bar", NULL},
+    {"1", "-", NULL}, {"1", "-", "0/1", NULL},
+};
+
+/* Split a header cell c/cn into its name and an optional unit in brackets
+ * after it: "t_s [s]", "v_mps (m/s)". *un is 0 without a unit; a cell whose
+ * rest is not one bracketed unit is all name. */
+static void split_unit(const char *c, size_t cn, size_t *nn, const char **u, size_t *un)
+{
+    size_t i = 0;
+    while (i < cn && !is_space(c[i]) && c[i] != '[' && c[i] != '(')
+        i++;
+    *nn = cn;
+    *u = NULL;
+    *un = 0;
+    size_t k = i;
+    while (k < cn && is_space(c[k]))
+        k++;
+    if (i == 0 || k >= cn || (c[k] != '[' && c[k] != '('))
+        return;
+    char close = c[k] == '[' ? ']' : ')';
+    if (c[cn - 1] != close || memchr(c + k + 1, close, cn - k - 2) != NULL)
+        return;
+    size_t uo = k + 1, ul = cn - 1 - uo;
+    const char *ut = trim(c + uo, &ul);
+    *nn = i;
+    *u = ut;
+    *un = ul;
+}
+
+static int unit_ok(int k, const char *u, size_t un)
+{
+    if (un == 0)
+        return 1;
+    for (int j = 0; col_units[k][j]; j++)
+        if (strlen(col_units[k][j]) == un && memcmp(col_units[k][j], u, un) == 0)
+            return 1;
+    return 0;
+}
+
+/* "; the header found: 'text'" for a message about a header s/n. */
+static const char *header_found(const char *s, size_t n, char *buf, size_t len)
+{
+    size_t tn = n;
+    const char *t = trim(s, &tn);
+    snprintf(buf, len, "; the header found: '%.*s%s'", tn > 160 ? 160 : (int)tn, t,
+             tn > 160 ? "..." : "");
+    return buf;
+}
+
 static int parse_header(parser *p, const char *s, size_t n)
 {
     bc_measured_run *r = &p->run;
     int seen_at[BC_MEASURED_MAX_COLUMNS];
+    size_t name_len[BC_MEASURED_MAX_COLUMNS];
+    p->sep = header_separator(s, n);
+    r->separator = p->sep;
     size_t i = 0;
     for (;;) {
         const char *c = s + i;
-        while (i < n && s[i] != ',')
+        while (i < n && s[i] != p->sep)
             i++;
         size_t cn = (size_t)(s + i - c);
         c = trim(c, &cn);
@@ -217,37 +292,49 @@ static int parse_header(parser *p, const char *s, size_t n)
         if (cn >= BC_MEASURED_NAME_MAX)
             return fail(p, -ENOSPC, "header column %zu: name '%.*s%s' longer than %d characters",
                         col + 1, qlen(cn), c, qdots(cn), BC_MEASURED_NAME_MAX - 1);
+        size_t nn, un;
+        const char *u;
+        split_unit(c, cn, &nn, &u, &un);
         for (size_t k = 0; k < col; k++) {
             /* names are kept in unknown[] or col_names[]: compare the text */
             const char *other =
                 p->col_of[k] >= 0 ? col_names[p->col_of[k]] : r->unknown[seen_at[k]];
-            if (strlen(other) == cn && memcmp(other, c, cn) == 0)
-                return fail(p, -EINVAL, "header column '%s' appears twice (columns %zu and %zu)",
-                            other, k + 1, col + 1);
+            if (name_len[k] == nn && memcmp(other, c, nn) == 0)
+                return fail(p, -EINVAL, "header column '%.*s' appears twice (columns %zu and %zu)",
+                            (int)nn, c, k + 1, col + 1);
         }
         p->col_of[col] = -1;
         for (int k = 0; k < BC_MEASURED_COLS; k++)
-            if (strlen(col_names[k]) == cn && memcmp(col_names[k], c, cn) == 0)
+            if (strlen(col_names[k]) == nn && memcmp(col_names[k], c, nn) == 0)
                 p->col_of[col] = k;
         if (p->col_of[col] >= 0) {
-            r->present |= 1u << p->col_of[col];
+            int k = p->col_of[col];
+            if (!unit_ok(k, u, un))
+                return fail(p, -EINVAL,
+                            "header column %zu '%.*s': unit '%.*s' is not that of %s (%s)", col + 1,
+                            qlen(cn), c, qlen(un), u, col_names[k], col_units[k][0]);
+            r->present |= 1u << k;
         } else {
             seen_at[col] = (int)r->n_unknown;
             memcpy(r->unknown[r->n_unknown], c, cn);
             r->unknown[r->n_unknown][cn] = '\0';
             r->n_unknown++;
         }
+        name_len[col] = nn;
         p->n_cols++;
         if (i >= n)
             break;
-        i++; /* past ',' */
+        i++; /* past the separator */
     }
-    for (int k = BC_MEASURED_T_S; k <= BC_MEASURED_V_MPS; k++)
-        if (!(r->present & (1u << k)))
+    for (int k = BC_MEASURED_T_S; k <= BC_MEASURED_V_MPS; k++) {
+        if (!(r->present & (1u << k))) {
+            char found[200];
             return fail(p, -EINVAL,
                         "header lacks the required column %s (t_s and v_mps are "
-                        "required)",
-                        col_names[k]);
+                        "required; a unit may follow in brackets: 't_s [s]')%s",
+                        col_names[k], header_found(s, n, found, sizeof found));
+        }
+    }
     r->header_line = p->line;
     return 0;
 }
@@ -268,27 +355,38 @@ static int grow_rows(parser *p)
     return 0;
 }
 
-/* Cell c/cn (trimmed) of header column `col`, known column k, into *ret. */
+static int is_nan_text(const char *c, size_t cn)
+{
+    return cn == 3 && (c[0] == 'N' || c[0] == 'n') && (c[1] == 'A' || c[1] == 'a') &&
+           (c[2] == 'N' || c[2] == 'n');
+}
+
+/* Cell c/cn (trimmed) of header column `col`, known column k, into *ret
+ * (NaN: empty or NaN, not measured). With ';' or tab as the separator a
+ * ',' is a decimal point. */
 static int parse_cell(parser *p, size_t col, int k, const char *c, size_t cn, double *ret)
 {
-    if (cn == 0) {
-        if (k == BC_MEASURED_T_S)
-            return fail(p, -EINVAL, "column %zu (t_s) is empty: every row needs its time", col + 1);
+    if (cn == 0 || is_nan_text(c, cn)) {
         *ret = NAN;
         return 0;
     }
-    if (!number_text_ok(c, cn) || cn >= NUM_TEXT_MAX)
+    char buf[NUM_TEXT_MAX];
+    if (cn < NUM_TEXT_MAX) {
+        memcpy(buf, c, cn);
+        buf[cn] = '\0';
+        char *comma = p->sep != ',' ? memchr(buf, ',', cn) : NULL;
+        if (comma)
+            *comma = '.';
+    }
+    if (cn >= NUM_TEXT_MAX || !number_text_ok(buf, cn))
         return fail(p, -EINVAL,
                     "column %zu (%s): '%.*s%s' is not a number (expected a decimal "
-                    "like -1.25 or 3e-2, or an empty cell)",
+                    "like -1.25 or 3e-2, or an empty cell or NaN)",
                     col + 1, col_names[k], qlen(cn), c, qdots(cn));
-    char buf[NUM_TEXT_MAX];
-    memcpy(buf, c, cn);
-    buf[cn] = '\0';
     double v = strtod(buf, NULL);
     if (!isfinite(v))
-        return fail(p, -EINVAL, "column %zu (%s): '%s' is out of range of a double", col + 1,
-                    col_names[k], buf);
+        return fail(p, -EINVAL, "column %zu (%s): '%.*s' is out of range of a double", col + 1,
+                    col_names[k], (int)cn, c);
     if (k == BC_MEASURED_BRAKE_DEMAND && !(v >= 0.0 && v <= 1.0))
         return fail(p, -EINVAL, "column %zu (brake_demand): %s is outside 0..1", col + 1, buf);
     if (k == BC_MEASURED_EMERGENCY && v != 0.0 && v != 1.0)
@@ -308,7 +406,7 @@ static int parse_row(parser *p, const char *s, size_t n)
     size_t i = 0, col = 0;
     for (;;) {
         const char *c = s + i;
-        while (i < n && s[i] != ',')
+        while (i < n && s[i] != p->sep)
             i++;
         size_t cn = (size_t)(s + i - c);
         if (col >= p->n_cols)
@@ -335,12 +433,31 @@ static int parse_row(parser *p, const char *s, size_t n)
     if (col < p->n_cols)
         return fail(p, -EINVAL, "%zu cells, the header on line %zu has %zu columns", col,
                     r->header_line, p->n_cols);
-    if (r->n_rows > 0 && !(v[BC_MEASURED_T_S] > r->rows[r->n_rows - 1].t_s))
+    if (isnan(v[BC_MEASURED_T_S])) { /* no time: the row cannot be placed */
+        if (r->n_untimed++ == 0)
+            r->first_untimed_line = p->line;
+        return 0;
+    }
+    if (r->n_rows > 0 && v[BC_MEASURED_T_S] < r->rows[r->n_rows - 1].t_s)
         return fail(p, -EINVAL,
-                    "t_s %.*s%s is not greater than %.*s%s on line %zu (t_s must "
-                    "increase strictly)",
+                    "t_s %.*s%s is less than %.*s%s on line %zu (t_s must not "
+                    "decrease)",
                     qlen(t_len), t_text, qdots(t_len), qlen(p->prev_t_len), p->prev_t_text,
                     qdots(p->prev_t_len), p->prev_line);
+    if (r->n_rows > 0 && v[BC_MEASURED_T_S] == r->rows[r->n_rows - 1].t_s) {
+        /* a repeated stamp: one sample, the later row's values win */
+        bc_measured_row *last = &r->rows[r->n_rows - 1];
+        double *dst[BC_MEASURED_COLS] = {&last->t_s,          &last->v_mps,    &last->s_m,
+                                         &last->a_mps2,       &last->p_bc_bar, &last->p_bp_bar,
+                                         &last->brake_demand, &last->emergency};
+        for (int k = 1; k < BC_MEASURED_COLS; k++)
+            if (!isnan(v[k]))
+                *dst[k] = v[k];
+        if (r->n_repeated++ == 0)
+            r->first_repeated_line = p->line;
+        p->prev_line = p->line;
+        return 0;
+    }
     int rc = grow_rows(p);
     if (rc < 0)
         return rc;

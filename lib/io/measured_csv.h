@@ -21,16 +21,27 @@
  *   brake=emergency` is two pairs. Other comments are ignored. All pairs
  *   are kept, in file order, duplicates included (bc_measured_meta_get
  *   gives the last);
- * - the header is the first non-comment line: comma-separated names, white
- *   space around them ignored, in any order; a duplicate or empty name is an
+ * - the header is the first non-comment line: names separated by ',', ';'
+ *   or a tab (the most frequent of the three in the header line, ',' on a
+ *   tie), white space around them ignored, in any order; a name may be
+ *   followed by its unit in brackets ("t_s [s]", "v_mps (m/s)"), which must
+ *   then be that of the column (s; m/s or mps; m; m/s^2, m/s2 or mps2; bar;
+ *   1 or - for brake_demand and emergency); a duplicate or empty name is an
  *   error; names the format does not define are ignored, listed once in the
- *   result (unknown[]), and their cells are not looked at;
- * - t_s and v_mps are required columns; s_m, a_mps2, p_bc_bar, p_bp_bar,
- *   brake_demand and emergency are optional (absent column: every value NaN);
- * - a cell is empty (white space only: NaN, "not measured") or a finite
- *   decimal number [+-]digits[.digits][e[+-]digits] (no "nan", "inf", hex,
- *   ',' decimal point or quotes); t_s must not be empty and must be strictly
- *   increasing; brake_demand lies in 0..1, emergency is 0 or 1;
+ *   result (unknown[], with their unit text), and their cells are not
+ *   looked at;
+ * - t_s and v_mps are required columns (the error shows the header found);
+ *   s_m, a_mps2, p_bc_bar, p_bp_bar, brake_demand and emergency are
+ *   optional (absent column: every value NaN);
+ * - a cell is empty (white space only) or NaN (any case): not measured, or a
+ *   finite decimal number [+-]digits[.digits][e[+-]digits] (no "inf", hex
+ *   or quotes; with ';' or tab as separator the decimal point may be ',');
+ *   brake_demand lies in 0..1, emergency is 0 or 1;
+ * - t_s is the logger's time (any origin: recording start, epoch): a row
+ *   without it (empty or NaN) cannot be placed and is dropped, counted in
+ *   n_untimed; t_s must not decrease; rows with the same t_s as the row
+ *   before (loggers repeat a stamp) are merged into one sample, the later
+ *   row's measured cells winning, counted in n_repeated;
  * - every row has exactly as many cells as the header.
  * Anything else is an error with "file:line: reason" naming the column, the
  * bad text and what was expected. */
@@ -62,9 +73,9 @@ typedef enum bc_measured_col {
 
 /* One sample. NaN: not measured (empty cell, or the column is absent). */
 typedef struct bc_measured_row {
-    double t_s;          /* s, 0 at the brake command, strictly increasing, never NaN */
+    double t_s;          /* s, the logger's time, strictly increasing, never NaN */
     double v_mps;        /* m/s */
-    double s_m;          /* m, 0 at the brake command */
+    double s_m;          /* m */
     double a_mps2;       /* m/s^2, negative when braking */
     double p_bc_bar;     /* bar gauge, brake cylinder */
     double p_bp_bar;     /* bar gauge, brake pipe */
@@ -87,6 +98,11 @@ typedef struct bc_measured_run {
     size_t n_unknown; /* header columns the format does not define */
     char unknown[BC_MEASURED_MAX_COLUMNS][BC_MEASURED_NAME_MAX];
     size_t header_line; /* line of the header in the file, 1-based */
+    char separator;     /* ',', ';' or '\t' */
+    size_t n_repeated;  /* rows merged into the previous one (same t_s) */
+    size_t first_repeated_line;
+    size_t n_untimed; /* rows dropped: t_s empty or NaN */
+    size_t first_untimed_line;
 } bc_measured_run;
 
 /* Parse len bytes of text (no NUL needed); `name` stands for the file in
