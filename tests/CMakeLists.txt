@@ -144,6 +144,8 @@ set_tests_properties(cli_sweep PROPERTIES TIMEOUT 300)
 # sanitizers, where it would take many minutes).
 bc_unit_test(test_diagnose dg_cases.c)
 target_link_libraries(test_diagnose PRIVATE bc_diagnose)
+bc_unit_test(test_diagnose_read)
+target_link_libraries(test_diagnose_read PRIVATE bc_diagnose)
 find_package(Threads REQUIRED)
 add_executable(test_diagnose_suite test_diagnose_suite.c dg_cases.c)
 target_link_libraries(test_diagnose_suite PRIVATE bc_diagnose Threads::Threads)

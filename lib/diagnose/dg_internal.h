@@ -45,6 +45,13 @@ typedef struct bc__dg_ctx {
     unsigned long train_gen;            /* incremented whenever train is rebuilt */
     bc_stop_plan *plan[BC_DG_MAX_RUNS]; /* per run, for train as of plan_gen */
     unsigned long plan_gen[BC_DG_MAX_RUNS];
+    /* uneven sampling (fitmodel.c): the reference step the AR coefficient
+     * is given for, and per run the steps in units of it (NULL: every step
+     * is the reference), with the whitening weights cached for (phi, sigma) */
+    double step_s;
+    double *dtr[BC_DG_MAX_RUNS];
+    double *wphi[BC_DG_MAX_RUNS][2], *winv[BC_DG_MAX_RUNS][2];
+    double wkey[BC_DG_MAX_RUNS][2][2];
     bc_dg_work work;
     bc_dg_sim sim[BC_DG_MAX_RUNS];
     int simulations;

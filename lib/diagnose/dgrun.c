@@ -54,119 +54,397 @@ void bc_dg_run_free(bc_dg_run *r)
     memset(r, 0, sizeof *r);
 }
 
-/* The brake command of a run (dgrun.h). */
-static int read_command(const bc_measured_run *m, size_t first, const char *name, bc_dg_run *r,
-                        char *err, size_t errlen)
+/* A command-free run's onset: the first sample at or above this fraction
+ * of the run's peak (held for ONSET_HOLD further samples), the crossing
+ * interpolated from the sample before. */
+#define ONSET_FRACTION 0.3
+#define ONSET_HOLD 2
+#define ONSET_MIN_P_BAR 0.3      /* a cylinder pressure peak below this is no braking */
+#define ONSET_MIN_DECEL_MPS2 0.2 /* nor a deceleration peak below this */
+#define DECEL_HALF_WINDOW_S 0.25 /* deceleration from the speed: central difference */
+/* A command found before the first sample by at most this much is
+ * accepted (a recording that starts with the pressure rise): the speed at
+ * the command is then the first sample's. */
+#define COMMAND_BEFORE_FIRST_MAX_S 5.0
+
+/* First rise of column c (emergency: to 1, brake_demand: above 0): the
+ * first row with the value whose previous measured value is not (or that
+ * is the column's first measured value). Its time into *ret_t, or 0. */
+static int first_rise(const bc_measured_run *m, bc_measured_col c, double *ret_t)
 {
-    double demand = NAN;
-    int emergency = 0;
-    for (size_t i = first; i < m->n_rows; i++) {
-        const bc_measured_row *row = &m->rows[i];
-        if (row->emergency == 1.0)
-            emergency = 1;
-        if (!isnan(row->brake_demand) && row->brake_demand > 0.0 &&
-            (isnan(demand) || row->brake_demand > demand))
-            demand = row->brake_demand;
+    for (size_t i = 0; i < m->n_rows; i++) {
+        double x = bc_measured_get(&m->rows[i], c);
+        if (isnan(x))
+            continue;
+        if (c == BC_MEASURED_EMERGENCY ? x == 1.0 : x > 0.0) {
+            *ret_t = m->rows[i].t_s;
+            return 1;
+        }
     }
-    const char *braking = bc_measured_meta_get(m, "braking");
-    if (!emergency && isnan(demand) && braking && strcmp(braking, "emergency") == 0)
-        emergency = 1;
-    if (emergency) {
-        r->mode = BC_BRAKE_EMERGENCY;
-        r->demand = 1.0;
+    return 0;
+}
+
+static double max_after(const bc_measured_run *m, bc_measured_col c, double t0)
+{
+    double mx = NAN;
+    for (size_t i = 0; i < m->n_rows; i++) {
+        double x = bc_measured_get(&m->rows[i], c);
+        if (m->rows[i].t_s >= t0 && !isnan(x) && (isnan(mx) || x > mx))
+            mx = x;
+    }
+    return mx;
+}
+
+/* Onset of series x (n samples at times t; NaN: not measured) as defined
+ * above; 0 and *ret_t, or -1 when its peak is below min_peak. */
+static int onset(const double *t, const double *x, size_t n, double min_peak, double *ret_t)
+{
+    double peak = -INFINITY;
+    for (size_t i = 0; i < n; i++)
+        if (!isnan(x[i]) && x[i] > peak)
+            peak = x[i];
+    if (!(peak >= min_peak))
+        return -1;
+    double thr = ONSET_FRACTION * peak;
+    size_t prev = n; /* last measured sample below the threshold */
+    for (size_t i = 0; i < n; i++) {
+        if (isnan(x[i]))
+            continue;
+        if (x[i] < thr) {
+            prev = i;
+            continue;
+        }
+        int held = 0, seen = 0;
+        for (size_t k = i + 1; k < n && seen < ONSET_HOLD; k++) {
+            if (isnan(x[k]))
+                continue;
+            seen++;
+            held += x[k] >= thr;
+        }
+        if (held < seen)
+            continue;
+        double tc = t[i];
+        if (prev < n && x[i] > x[prev])
+            tc = t[prev] + (thr - x[prev]) / (x[i] - x[prev]) * (t[i] - t[prev]);
+        *ret_t = tc;
         return 0;
     }
-    if (isnan(demand) && braking && strcmp(braking, "service") == 0)
-        demand = 1.0;
-    if (isnan(demand))
+    return -1;
+}
+
+/* Deceleration [m/s^2, positive when braking] of the rows: -a where
+ * measured, else the central difference of the speed over
+ * +-DECEL_HALF_WINDOW_S. */
+static void deceleration(const bc_measured_run *m, int use_a, double *out)
+{
+    size_t lo = 0, hi = 0;
+    for (size_t i = 0; i < m->n_rows; i++) {
+        const bc_measured_row *r = m->rows;
+        if (use_a) {
+            out[i] = -r[i].a_mps2;
+            continue;
+        }
+        while (lo < i && r[lo].t_s < r[i].t_s - DECEL_HALF_WINDOW_S)
+            lo++;
+        if (hi < i)
+            hi = i;
+        while (hi + 1 < m->n_rows && r[hi + 1].t_s <= r[i].t_s + DECEL_HALF_WINDOW_S)
+            hi++;
+        size_t a = lo, b = hi;
+        while (a < b && isnan(r[a].v_mps))
+            a++;
+        while (b > a && isnan(r[b].v_mps))
+            b--;
+        out[i] = b > a ? -(r[b].v_mps - r[a].v_mps) / (r[b].t_s - r[a].t_s) : NAN;
+    }
+}
+
+/* The time from the command to the same onset in the model's own stop of
+ * this command (0 without a model). */
+static int model_lead(const bc_train *t, bc_brake_mode mode, double demand, double v0_mps,
+                      int pressure, double dt_s, double *ret)
+{
+    *ret = 0.0;
+    if (!t)
+        return 0;
+    bc_stop_config cfg;
+    int rc = bc_stop_config_default(t, &cfg);
+    if (rc < 0)
+        return rc;
+    cfg.mode = mode;
+    cfg.demand = demand;
+    cfg.dt_s = dt_s;
+    bc_dg_work w = {NULL, 0, 0};
+    bc_stop_result res;
+    rc = bc_stop_simulate(t, &cfg, v0_mps, bc_dg_work_record, &w, &res);
+    double *tt = rc == 0 ? malloc((w.n_tr ? w.n_tr : 1) * 2 * sizeof *tt) : NULL;
+    if (rc == 0 && !tt)
+        rc = -ENOMEM;
+    if (rc == 0) {
+        double *x = tt + w.n_tr;
+        for (size_t k = 0; k < w.n_tr; k++) {
+            tt[k] = w.tr[5 * k];
+            x[k] = pressure ? w.tr[5 * k + 4] : -w.tr[5 * k + 3];
+        }
+        if (onset(tt, x, w.n_tr, 0.0, ret) < 0)
+            *ret = 0.0;
+    }
+    free(tt);
+    bc_dg_work_free(&w);
+    return rc;
+}
+
+/* Speed of the rows at time tc (interpolated between measured speeds). */
+static double speed_at(const bc_measured_run *m, double tc)
+{
+    size_t a = m->n_rows, b = m->n_rows;
+    for (size_t i = 0; i < m->n_rows; i++) {
+        if (isnan(m->rows[i].v_mps))
+            continue;
+        if (m->rows[i].t_s <= tc)
+            a = i;
+        if (m->rows[i].t_s >= tc) {
+            b = i;
+            break;
+        }
+    }
+    if (a < m->n_rows && b < m->n_rows && m->rows[b].t_s > m->rows[a].t_s) {
+        double u = (tc - m->rows[a].t_s) / (m->rows[b].t_s - m->rows[a].t_s);
+        return m->rows[a].v_mps + u * (m->rows[b].v_mps - m->rows[a].v_mps);
+    }
+    return b < m->n_rows ? m->rows[b].v_mps : a < m->n_rows ? m->rows[a].v_mps : NAN;
+}
+
+/* The brake command of a run and where it lies (dgrun.h). */
+static int find_command(const bc_measured_run *m, const char *name, const bc_train *t, double dt_s,
+                        bc_dg_run *r, char *err, size_t errlen)
+{
+    const char *braking = bc_measured_meta_get(m, "braking");
+    int meta_em = braking && strcmp(braking, "emergency") == 0;
+    int meta_sv = braking && strcmp(braking, "service") == 0;
+    if (braking && !meta_em && !meta_sv)
+        return fail(err, errlen, name, "metadata braking=%s is neither emergency nor service",
+                    braking);
+    int has_em = bc_measured_has(m, BC_MEASURED_EMERGENCY);
+    int has_dem = bc_measured_has(m, BC_MEASURED_BRAKE_DEMAND);
+    double tc;
+    if (has_em && first_rise(m, BC_MEASURED_EMERGENCY, &tc)) {
+        r->mode = BC_BRAKE_EMERGENCY;
+        r->demand = 1.0;
+        r->command_time_s = tc;
+        snprintf(r->command_source, sizeof r->command_source, "emergency column (first 1)");
+        return 0;
+    }
+    if (has_em && meta_em)
         return fail(err, errlen, name,
-                    "no brake command: neither an emergency or brake_demand column with a value "
-                    "after t_s = 0 nor metadata braking=emergency|service");
-    r->mode = BC_BRAKE_SERVICE;
-    r->demand = demand;
+                    "metadata braking=emergency, but the emergency column is never 1");
+    if (has_dem && first_rise(m, BC_MEASURED_BRAKE_DEMAND, &tc)) {
+        double demand = max_after(m, BC_MEASURED_BRAKE_DEMAND, tc);
+        if (!has_em && !meta_em && !meta_sv && demand >= 1.0)
+            return fail(err, errlen, name,
+                        "brake_demand reaches 1 and neither an emergency column nor braking= "
+                        "metadata tells emergency from full service: add an emergency column "
+                        "(0/1) or a line '# braking=emergency' or '# braking=service'");
+        r->command_time_s = tc;
+        snprintf(r->command_source, sizeof r->command_source, "brake_demand column (first rise)");
+        if (meta_em && !has_em) {
+            r->mode = BC_BRAKE_EMERGENCY;
+            r->demand = 1.0;
+        } else {
+            r->mode = BC_BRAKE_SERVICE;
+            r->demand = demand;
+        }
+        return 0;
+    }
+    if (!meta_em && !meta_sv)
+        return fail(err, errlen, name,
+                    "no brake command: add an emergency column (0/1, first 1 at the command) or "
+                    "a brake_demand column (0..1, first rise at the command), or a line "
+                    "'# braking=emergency' or '# braking=service' with a p_bc_bar or a_mps2 or "
+                    "v_mps record of the onset");
+    r->mode = meta_em ? BC_BRAKE_EMERGENCY : BC_BRAKE_SERVICE;
+    r->demand = 1.0;
+    /* no command column: the onset of the cylinder pressure, else of the
+     * deceleration, less the model's time from the command to it */
+    double *tt = malloc((m->n_rows ? m->n_rows : 1) * 2 * sizeof *tt);
+    if (!tt)
+        return -ENOMEM;
+    double *x = tt + m->n_rows;
+    for (size_t i = 0; i < m->n_rows; i++) {
+        tt[i] = m->rows[i].t_s;
+        x[i] = m->rows[i].p_bc_bar;
+    }
+    int pressure = 1, found = bc_measured_has(m, BC_MEASURED_P_BC_BAR) &&
+                              onset(tt, x, m->n_rows, ONSET_MIN_P_BAR, &tc) == 0;
+    if (!found) {
+        pressure = 0;
+        int use_a = 0;
+        for (size_t i = 0; i < m->n_rows; i++)
+            use_a |= !isnan(m->rows[i].a_mps2);
+        deceleration(m, use_a, x);
+        found = onset(tt, x, m->n_rows, ONSET_MIN_DECEL_MPS2, &tc) == 0;
+    }
+    free(tt);
+    if (!found)
+        return fail(err, errlen, name,
+                    "metadata braking=%s, but no onset of braking in p_bc_bar or the "
+                    "deceleration (peak below %.1f bar / %.1f m/s^2): add an emergency or "
+                    "brake_demand column marking the command",
+                    braking, ONSET_MIN_P_BAR, ONSET_MIN_DECEL_MPS2);
+    double lead;
+    int rc = model_lead(t, r->mode, r->demand, speed_at(m, tc), pressure, dt_s, &lead);
+    if (rc < 0)
+        return rc;
+    r->command_time_s = tc - lead;
+    snprintf(r->command_source, sizeof r->command_source,
+             "braking=%s metadata and the %s onset at t_s = %.3f s less the model's %.3f s",
+             braking, pressure ? "p_bc_bar" : "deceleration", tc, lead);
+    return 0;
+}
+
+/* The run reduced from rows already shifted to the command (t_s = 0). */
+static int reduce(const bc_measured_row *rows, size_t n_rows, const char *name, bc_dg_run *r,
+                  char *err, size_t errlen)
+{
+    size_t first = 0;
+    while (first < n_rows && rows[first].t_s < 0.0)
+        first++;
+    size_t keep = first; /* first row kept: the coasting before the command */
+    while (keep > 0 && rows[keep - 1].t_s >= -BC_DG_COAST_KEEP_S)
+        keep--;
+    if (first == n_rows)
+        return fail(err, errlen, name, "no sample at or after the brake command (t_s = %.3f s)",
+                    r->command_time_s);
+
+    /* speed at the command: interpolated between the samples around t = 0 */
+    const bc_measured_row *a = &rows[first];
+    double v0 = a->v_mps;
+    if (first > 0 && a->t_s > 0.0) {
+        const bc_measured_row *b = &rows[first - 1];
+        double w = -b->t_s / (a->t_s - b->t_s);
+        v0 = b->v_mps + w * (a->v_mps - b->v_mps);
+    }
+    for (size_t i = first; isnan(v0) && i < n_rows; i++)
+        v0 = rows[i].v_mps; /* speed not measured at the command: the next measured */
+    if (!(v0 > 0.0) || !isfinite(v0))
+        return fail(err, errlen, name,
+                    "no positive speed at the brake command (v_mps at t_s = %.3f s)",
+                    r->command_time_s);
+
+    size_t stop = n_rows, last = n_rows;
+    for (size_t i = first; i < n_rows; i++) {
+        if (!isnan(rows[i].v_mps) && rows[i].v_mps <= STANDSTILL_MPS) {
+            stop = i;
+            break;
+        }
+    }
+    if (stop < n_rows) {
+        last = stop;
+        while (last + 1 < n_rows && rows[last + 1].t_s <= rows[stop].t_s + KEEP_AFTER_STOP_S)
+            last++;
+        last++;
+    }
+    size_t n = last - keep;
+    if (alloc_columns(r, n) < 0) {
+        bc_dg_run_free(r);
+        return -ENOMEM;
+    }
+    r->n = n;
+    r->n_coast = first - keep;
+    for (size_t i = 0; i < n; i++) {
+        const bc_measured_row *row = &rows[keep + i];
+        r->t_s[i] = row->t_s;
+        r->v_mps[i] = row->v_mps;
+        r->s_m[i] = row->s_m;
+        r->a_mps2[i] = row->a_mps2;
+        r->p_bc_bar[i] = row->p_bc_bar;
+        r->has_s |= !isnan(row->s_m);
+        r->has_a |= !isnan(row->a_mps2);
+        r->has_p_bc |= !isnan(row->p_bc_bar);
+    }
+    r->v0_mps = v0;
+    r->stop_distance_m = r->stop_time_s = NAN;
+    if (stop < n_rows) {
+        size_t k = stop - keep, c = r->n_coast;
+        r->stop_time_s = r->t_s[k];
+        if (r->has_s && !isnan(r->s_m[k])) {
+            r->stop_distance_m = r->s_m[k];
+        } else { /* trapezoid of the speed from v0 at t = 0 */
+            double d = 0.5 * (v0 + (isnan(r->v_mps[c]) ? v0 : r->v_mps[c])) * r->t_s[c];
+            for (size_t i = c + 1; i <= k; i++) {
+                double v1 = isnan(r->v_mps[i - 1]) ? 0.0 : r->v_mps[i - 1];
+                double v2 = isnan(r->v_mps[i]) ? 0.0 : r->v_mps[i];
+                d += 0.5 * (v1 + v2) * (r->t_s[i] - r->t_s[i - 1]);
+            }
+            r->stop_distance_m = d;
+        }
+    }
+    return 0;
+}
+
+/* Distance of the rows at time tc: interpolated between measured
+ * distances, extrapolated with the speed v0 before the first. */
+static double distance_at(const bc_measured_run *m, double tc, double v0)
+{
+    size_t a = m->n_rows, b = m->n_rows;
+    for (size_t i = 0; i < m->n_rows; i++) {
+        if (isnan(m->rows[i].s_m))
+            continue;
+        if (m->rows[i].t_s <= tc)
+            a = i;
+        if (m->rows[i].t_s >= tc) {
+            b = i;
+            break;
+        }
+    }
+    if (a < m->n_rows && b < m->n_rows)
+        return m->rows[b].t_s > m->rows[a].t_s
+                   ? m->rows[a].s_m + (tc - m->rows[a].t_s) / (m->rows[b].t_s - m->rows[a].t_s) *
+                                          (m->rows[b].s_m - m->rows[a].s_m)
+                   : m->rows[a].s_m;
+    if (b < m->n_rows)
+        return m->rows[b].s_m - v0 * (m->rows[b].t_s - tc);
+    return 0.0;
+}
+
+int bc_dg_run_from_measured_model(const bc_measured_run *m, const char *name, const bc_train *t,
+                                  double dt_s, bc_dg_run *ret, char *err, size_t errlen)
+{
+    if (m->n_rows == 0)
+        return fail(err, errlen, name, "no rows");
+    bc_dg_run r;
+    memset(&r, 0, sizeof r);
+    snprintf(r.name, sizeof r.name, "%s", name);
+    int rc = find_command(m, name, t, dt_s > 0.0 ? dt_s : 0.01, &r, err, errlen);
+    if (rc < 0)
+        return rc;
+    double tc = r.command_time_s;
+    if (tc < m->rows[0].t_s - COMMAND_BEFORE_FIRST_MAX_S)
+        return fail(err, errlen, name,
+                    "the brake command (t_s = %.3f s, %s) lies %.1f s before the first sample", tc,
+                    r.command_source, m->rows[0].t_s - tc);
+    bc_measured_row *rows = malloc(m->n_rows * sizeof *rows);
+    if (!rows)
+        return -ENOMEM;
+    double v_cmd = speed_at(m, tc);
+    double s_cmd = distance_at(m, tc, v_cmd);
+    for (size_t i = 0; i < m->n_rows; i++) {
+        rows[i] = m->rows[i];
+        rows[i].t_s -= tc;
+        rows[i].s_m -= s_cmd;
+    }
+    rc = reduce(rows, m->n_rows, name, &r, err, errlen);
+    free(rows);
+    if (rc < 0)
+        return rc;
+    *ret = r;
     return 0;
 }
 
 int bc_dg_run_from_measured(const bc_measured_run *m, const char *name, bc_dg_run *ret, char *err,
                             size_t errlen)
 {
-    size_t first = 0;
-    while (first < m->n_rows && m->rows[first].t_s < 0.0)
-        first++;
-    size_t keep = first; /* first row kept: the coasting before the command */
-    while (keep > 0 && m->rows[keep - 1].t_s >= -BC_DG_COAST_KEEP_S)
-        keep--;
-    if (first == m->n_rows)
-        return fail(err, errlen, name, "no sample at or after the brake command (t_s >= 0)");
-    bc_dg_run r;
-    memset(&r, 0, sizeof r);
-    snprintf(r.name, sizeof r.name, "%s", name);
-    int rc = read_command(m, first, name, &r, err, errlen);
-    if (rc < 0)
-        return rc;
-
-    /* speed at the command: interpolated between the samples around t = 0 */
-    const bc_measured_row *a = &m->rows[first];
-    double v0 = a->v_mps;
-    if (first > 0 && a->t_s > 0.0) {
-        const bc_measured_row *b = &m->rows[first - 1];
-        double w = -b->t_s / (a->t_s - b->t_s);
-        v0 = b->v_mps + w * (a->v_mps - b->v_mps);
-    }
-    if (!(v0 > 0.0) || !isfinite(v0))
-        return fail(err, errlen, name, "no positive speed at the brake command (v_mps at t_s = 0)");
-
-    size_t stop = m->n_rows, last = m->n_rows;
-    for (size_t i = first; i < m->n_rows; i++) {
-        if (!isnan(m->rows[i].v_mps) && m->rows[i].v_mps <= STANDSTILL_MPS) {
-            stop = i;
-            break;
-        }
-    }
-    if (stop < m->n_rows) {
-        last = stop;
-        while (last + 1 < m->n_rows &&
-               m->rows[last + 1].t_s <= m->rows[stop].t_s + KEEP_AFTER_STOP_S)
-            last++;
-        last++;
-    }
-    size_t n = last - keep;
-    if (alloc_columns(&r, n) < 0) {
-        bc_dg_run_free(&r);
-        return -ENOMEM;
-    }
-    r.n = n;
-    r.n_coast = first - keep;
-    for (size_t i = 0; i < n; i++) {
-        const bc_measured_row *row = &m->rows[keep + i];
-        r.t_s[i] = row->t_s;
-        r.v_mps[i] = row->v_mps;
-        r.s_m[i] = row->s_m;
-        r.a_mps2[i] = row->a_mps2;
-        r.p_bc_bar[i] = row->p_bc_bar;
-        r.has_s |= !isnan(row->s_m);
-        r.has_a |= !isnan(row->a_mps2);
-        r.has_p_bc |= !isnan(row->p_bc_bar);
-    }
-    r.v0_mps = v0;
-    r.stop_distance_m = r.stop_time_s = NAN;
-    if (stop < m->n_rows) {
-        size_t k = stop - keep, c = r.n_coast;
-        r.stop_time_s = r.t_s[k];
-        if (r.has_s && !isnan(r.s_m[k])) {
-            r.stop_distance_m = r.s_m[k];
-        } else { /* trapezoid of the speed from v0 at t = 0 */
-            double d = 0.5 * (v0 + r.v_mps[c]) * r.t_s[c];
-            for (size_t i = c + 1; i <= k; i++) {
-                double v1 = isnan(r.v_mps[i - 1]) ? 0.0 : r.v_mps[i - 1];
-                double v2 = isnan(r.v_mps[i]) ? 0.0 : r.v_mps[i];
-                d += 0.5 * (v1 + v2) * (r.t_s[i] - r.t_s[i - 1]);
-            }
-            r.stop_distance_m = d;
-        }
-    }
-    *ret = r;
-    return 0;
+    return bc_dg_run_from_measured_model(m, name, NULL, 0.01, ret, err, errlen);
 }
 
 int bc_dg_run_summary(const char *name, bc_brake_mode mode, double demand, double v0_mps,
@@ -184,6 +462,7 @@ int bc_dg_run_summary(const char *name, bc_brake_mode mode, double demand, doubl
     }
     r.mode = mode;
     r.demand = mode == BC_BRAKE_EMERGENCY ? 1.0 : demand;
+    snprintf(r.command_source, sizeof r.command_source, "summary table");
     r.v0_mps = v0_mps;
     r.stop_distance_m = stop_distance_m;
     r.stop_time_s = NAN;

@@ -8,12 +8,27 @@
  * (or its last row). Before the command the simulation coasts: integrated
  * backwards in time from the speed at the command (Heun's method, the same
  * step), with the train's running resistance, its gradient and head-wind
- * terms, and the brakes released (cylinder pressure 0). Its brake command is read from the
- * run: emergency if the `emergency` column is 1 at or after t = 0 (or the
- * metadata says braking=emergency), else service with the demand of the
- * `brake_demand` column (its largest value after the command; the simulator
- * holds one demand for the whole stop), else the metadata's braking=service
- * with demand 1. */
+ * terms, and the brakes released (cylinder pressure 0).
+ *
+ * The brake command (docs/diagnose.md, "Reading runs"): the file's time may
+ * have any origin (recording start, epoch time); the run is shifted so that
+ * t = 0 is the command, found
+ * 1. at the first 1 of the `emergency` column: emergency;
+ * 2. else at the first rise above 0 of the `brake_demand` column: service
+ *    with its largest value after the command (the simulator holds one
+ *    demand), or emergency when there is no emergency column and the
+ *    metadata says braking=emergency; a demand reaching 1 with neither an
+ *    emergency column nor braking= metadata is refused (emergency and full
+ *    service cannot be told apart);
+ * 3. else from the metadata braking=emergency|service (demand 1) and the
+ *    onset of braking: the first sample at 30 % of the run's peak cylinder
+ *    pressure (peak at least 0.3 bar), else of its peak deceleration (-a, or
+ *    the central difference of the speed over +-0.25 s; peak at least
+ *    0.2 m/s^2), held for two more samples, less the time the model takes
+ *    from the command to the same onset (0 without a model);
+ * 4. else the run is refused with a message naming the column or metadata
+ *    to add.
+ * The distance is shifted to 0 at the command. */
 #ifndef BC_DIAGNOSE_DGRUN_H
 #define BC_DIAGNOSE_DGRUN_H
 
@@ -37,6 +52,8 @@ typedef struct bc_dg_run {
     double v0_mps;                                 /* measured speed at the command */
     double stop_distance_m;                        /* measured, NaN if it did not stop */
     double stop_time_s;                            /* measured, NaN if it did not stop */
+    double command_time_s;                         /* in the file's time */
+    char command_source[160];                      /* where and how the command was found */
 } bc_dg_run;
 
 /* Reduce a measured run. Returns 0, or -EINVAL with a message naming the
@@ -45,6 +62,12 @@ typedef struct bc_dg_run {
  * written only on success; release with bc_dg_run_free. */
 int bc_dg_run_from_measured(const bc_measured_run *m, const char *name, bc_dg_run *ret, char *err,
                             size_t errlen);
+
+/* The same with the model t (finished; NULL: none) whose time from the
+ * command to the onset of braking places a command found from the onset
+ * only (rule 3 above), simulated with step dt_s. */
+int bc_dg_run_from_measured_model(const bc_measured_run *m, const char *name, const bc_train *t,
+                                  double dt_s, bc_dg_run *ret, char *err, size_t errlen);
 
 /* A summary run (a published table: speed at the command and stopping
  * distance, nothing else). */

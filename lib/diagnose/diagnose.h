@@ -74,10 +74,12 @@ typedef struct bc_dg_options {
 void bc_dg_options_default(bc_dg_options *ret);
 
 typedef struct bc_dg_noise_est {
-    int used;     /* the quantity was measured and fitted */
-    double sigma; /* innovation standard deviation */
-    double phi;   /* AR(1) coefficient */
-    size_t n;     /* residuals */
+    int used;         /* the quantity was measured and fitted */
+    double sigma;     /* innovation standard deviation */
+    double phi;       /* AR(1) coefficient over one step of step_s */
+    size_t n;         /* residuals */
+    double step_s;    /* the reference step: the median sample step of the runs */
+    double log_g_sum; /* sum of the log variance ratios of the innovations */
 } bc_dg_noise_est;
 
 enum { BC_DG_Q_SPEED, BC_DG_Q_PRESSURE, BC_DG_Q_DISTANCE_SUMMARY, BC_DG_NQ };

@@ -6,11 +6,18 @@
  *   e_0 = r_0 sqrt(1 - phi^2) / sigma, e_k = (r_k - phi r_(k-1)) / sigma,
  * so that sum e^2 is the exact Gaussian AR(1) quadratic form and
  *   -2 ln L = sum_q [ N_q ln(2 pi sigma_q^2) + sum e^2 - R_q ln(1 - phi_q^2) ]
- * (R_q: runs that measured q). Samples are treated as equally spaced (the
- * measured-run format allows irregular sampling; AR(1) per sample is then
- * an approximation). phi and sigma are re-estimated from the raw residuals
- * after each LM solve (their maximum-likelihood values given the
- * residuals), and the parameters refitted. */
+ * (R_q: runs that measured q). Samples need not be equally spaced: the
+ * AR(1) process is the sampled Ornstein-Uhlenbeck process, phi given for
+ * the reference step h (the median step of all runs); a step of d h has
+ * the coefficient phi_k = phi^d and the innovation variance
+ * sigma^2 g_k, g_k = (1 - phi_k^2) / (1 - phi^2), so that
+ *   e_k = (r_k - phi_k r_(k-1)) / (sigma sqrt(g_k)),
+ *   -2 ln L = sum_q [ N_q ln(2 pi sigma_q^2) + sum e^2 + sum ln g_k ],
+ * which is the formula above when every step is h. phi and sigma are
+ * re-estimated from the raw residuals after each LM solve (their
+ * maximum-likelihood values given the residuals: closed form with equal
+ * steps, a golden-section search over phi otherwise), and the parameters
+ * refitted. */
 #include "diagnose/dg_internal.h"
 
 #include <errno.h>
@@ -24,6 +31,67 @@
 #define OUTER_TOL 0.05
 #define COLOURED_START_PHI 0.9
 #define PRIOR_ROWS 2
+/* a step within this relative tolerance of the reference is the reference */
+#define STEP_REL_TOL 1e-6
+#define GOLDEN_EVALS 24
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* The reference step and each run's steps in its units (dg_internal.h). */
+static int steps_init(bc__dg_ctx *c)
+{
+    size_t total = 0;
+    for (int i = 0; i < c->n_runs; i++)
+        total += c->runs[i].n > 1 ? c->runs[i].n - 1 : 0;
+    c->step_s = 1.0;
+    if (total == 0)
+        return 0;
+    double *all = malloc(total * sizeof *all);
+    if (!all)
+        return -ENOMEM;
+    size_t m = 0;
+    for (int i = 0; i < c->n_runs; i++)
+        for (size_t k = 1; k < c->runs[i].n; k++)
+            all[m++] = c->runs[i].t_s[k] - c->runs[i].t_s[k - 1];
+    qsort(all, m, sizeof *all, cmp_double);
+    c->step_s = all[m / 2] > 0.0 ? all[m / 2] : 1.0;
+    free(all);
+    for (int i = 0; i < c->n_runs; i++) {
+        const bc_dg_run *r = &c->runs[i];
+        int uneven = 0;
+        for (size_t k = 1; k < r->n && !uneven; k++)
+            uneven = fabs((r->t_s[k] - r->t_s[k - 1]) / c->step_s - 1.0) > STEP_REL_TOL;
+        if (!uneven)
+            continue;
+        c->dtr[i] = malloc(r->n * sizeof(double));
+        for (int q = 0; q < 2; q++) {
+            c->wphi[i][q] = malloc(r->n * sizeof(double));
+            c->winv[i][q] = malloc(r->n * sizeof(double));
+            c->wkey[i][q][0] = c->wkey[i][q][1] = NAN;
+            if (!c->wphi[i][q] || !c->winv[i][q])
+                return -ENOMEM;
+        }
+        if (!c->dtr[i])
+            return -ENOMEM;
+        c->dtr[i][0] = 1.0;
+        for (size_t k = 1; k < r->n; k++)
+            c->dtr[i][k] = (r->t_s[k] - r->t_s[k - 1]) / c->step_s;
+    }
+    return 0;
+}
+
+/* phi over a step of d reference steps, and the ratio g of its innovation
+ * variance to sigma^2. */
+static double step_phi(double phi, double d, double *ret_g)
+{
+    double pk = phi > 0.0 ? exp(d * log(phi)) : 0.0;
+    *ret_g = phi > 0.0 ? (1.0 - pk * pk) / (1.0 - phi * phi) : 1.0;
+    return pk;
+}
 
 int bc__dg_ctx_init(bc__dg_ctx *c, const bc_train *base, const bc_dg_run *runs, int n_runs,
                     double dt_s)
@@ -44,6 +112,10 @@ int bc__dg_ctx_init(bc__dg_ctx *c, const bc_train *base, const bc_dg_run *runs, 
     }
     for (int q = 0; q < BC_DG_NQ; q++)
         c->sigma[q] = 1.0;
+    if (steps_init(c) < 0) {
+        bc__dg_ctx_free(c);
+        return -ENOMEM;
+    }
     return 0;
 }
 
@@ -53,8 +125,14 @@ void bc__dg_ctx_free(bc__dg_ctx *c)
         bc_stop_plan_destroy(c->plan[i]);
     free(c->train);
     bc_dg_work_free(&c->work);
-    for (int i = 0; i < c->n_runs; i++)
+    for (int i = 0; i < c->n_runs; i++) {
         bc_dg_sim_free(&c->sim[i]);
+        free(c->dtr[i]);
+        for (int q = 0; q < 2; q++) {
+            free(c->wphi[i][q]);
+            free(c->winv[i][q]);
+        }
+    }
     memset(c, 0, sizeof *c);
 }
 
@@ -190,9 +268,10 @@ int bc__dg_simulate_all(bc__dg_ctx *c, const double *theta)
 }
 
 /* Whitened residuals of one quantity of one run into out (n rows); a
- * sample not measured gives 0 and restarts the recursion. */
+ * sample not measured gives 0 and restarts the recursion. pk/inv: the
+ * per-step coefficient and 1 / (sigma sqrt(g)) of an uneven run, or NULL. */
 static void whiten(const double *meas, const double *sim, size_t n, double phi, double sigma,
-                   double *out)
+                   const double *pk, const double *inv, double *out)
 {
     double prev = NAN;
     const double s0 = sqrt(1.0 - phi * phi);
@@ -203,12 +282,31 @@ static void whiten(const double *meas, const double *sim, size_t n, double phi, 
             prev = NAN;
             continue;
         }
-        out[k] = (isnan(prev) ? r * s0 : r - phi * prev) / sigma;
+        if (pk)
+            out[k] = isnan(prev) ? r * s0 / sigma : (r - pk[k] * prev) * inv[k];
+        else
+            out[k] = (isnan(prev) ? r * s0 : r - phi * prev) / sigma;
         prev = r;
     }
 }
 
-static void run_residuals(const bc__dg_ctx *c, int i, double *r)
+/* The whitening weights of uneven run i, quantity slot q (0 speed, 1
+ * pressure), for (phi, sigma): recomputed only when these change. */
+static void weights(bc__dg_ctx *c, int i, int q, double phi, double sigma)
+{
+    if (c->wkey[i][q][0] == phi && c->wkey[i][q][1] == sigma)
+        return;
+    const bc_dg_run *r = &c->runs[i];
+    for (size_t k = 0; k < r->n; k++) {
+        double g;
+        c->wphi[i][q][k] = step_phi(phi, c->dtr[i][k], &g);
+        c->winv[i][q][k] = 1.0 / (sigma * sqrt(g));
+    }
+    c->wkey[i][q][0] = phi;
+    c->wkey[i][q][1] = sigma;
+}
+
+static void run_residuals(bc__dg_ctx *c, int i, double *r)
 {
     const bc_dg_run *run = &c->runs[i];
     const bc_dg_sim *s = &c->sim[i];
@@ -217,10 +315,17 @@ static void run_residuals(const bc__dg_ctx *c, int i, double *r)
         o[0] = (run->stop_distance_m - s->stop_distance_m) / c->sigma[BC_DG_Q_DISTANCE_SUMMARY];
         return;
     }
-    whiten(run->v_mps, s->v_mps, run->n, c->phi[BC_DG_Q_SPEED], c->sigma[BC_DG_Q_SPEED], o);
-    if (run->has_p_bc)
-        whiten(run->p_bc_bar, s->p_bc_bar, run->n, c->phi[BC_DG_Q_PRESSURE],
-               c->sigma[BC_DG_Q_PRESSURE], o + run->n);
+    static const int qs[2] = {BC_DG_Q_SPEED, BC_DG_Q_PRESSURE};
+    for (int slot = 0; slot < 2; slot++) {
+        if (slot == 1 && !run->has_p_bc)
+            break;
+        int q = qs[slot];
+        if (c->dtr[i])
+            weights(c, i, slot, c->phi[q], c->sigma[q]);
+        whiten(slot ? run->p_bc_bar : run->v_mps, slot ? s->p_bc_bar : s->v_mps, run->n, c->phi[q],
+               c->sigma[q], c->dtr[i] ? c->wphi[i][slot] : NULL,
+               c->dtr[i] ? c->winv[i][slot] : NULL, o + (slot ? run->n : 0));
+    }
 }
 
 /* The nuisance priors as two residual rows at the end (diagnose.h). */
@@ -265,16 +370,26 @@ int bc__dg_cost(bc__dg_ctx *c, const double *theta, double *ret)
     return rc;
 }
 
-/* Sufficient statistics of the raw residuals of one quantity. */
+/* Sufficient statistics of the raw residuals of one quantity, and the
+ * series themselves for uneven runs. */
 typedef struct ar_stats {
     double s01, s00, s11; /* sum r_k r_(k-1), sum r_(k-1)^2, sum r_k^2 (k >= 1) */
     double first2;        /* sum of the first residual's square per chain */
     size_t n, chains;
+    int n_uneven;
+    const double *meas[BC_DG_MAX_RUNS], *sim[BC_DG_MAX_RUNS], *dtr[BC_DG_MAX_RUNS];
+    size_t len[BC_DG_MAX_RUNS];
 } ar_stats;
 
-static void ar_add(ar_stats *a, const double *meas, const double *sim, size_t n)
+static void ar_add(ar_stats *a, const double *meas, const double *sim, size_t n, const double *dtr)
 {
     double prev = NAN;
+    if (dtr && a->n_uneven < BC_DG_MAX_RUNS) {
+        a->meas[a->n_uneven] = meas;
+        a->sim[a->n_uneven] = sim;
+        a->dtr[a->n_uneven] = dtr;
+        a->len[a->n_uneven++] = n;
+    }
     for (size_t k = 0; k < n; k++) {
         if (isnan(meas[k])) {
             prev = NAN;
@@ -294,34 +409,98 @@ static void ar_add(ar_stats *a, const double *meas, const double *sim, size_t n)
     }
 }
 
+/* Sum of squared innovations (scaled by 1 / g) and of ln g at phi, over
+ * every series of a (uneven ones by their steps, the others by the sums). */
+static double ar_uneven_ss(const ar_stats *a, const ar_stats *even, double phi, double *ret_lg)
+{
+    double ss = even->first2 * (1.0 - phi * phi) + even->s11 - 2.0 * phi * even->s01 +
+                phi * phi * even->s00;
+    double lg = -(double)even->chains * log(1.0 - phi * phi);
+    for (int j = 0; j < a->n_uneven; j++) {
+        double prev = NAN;
+        for (size_t k = 0; k < a->len[j]; k++) {
+            if (isnan(a->meas[j][k])) {
+                prev = NAN;
+                continue;
+            }
+            double r = a->meas[j][k] - a->sim[j][k];
+            if (isnan(prev)) {
+                ss += r * r * (1.0 - phi * phi);
+                lg -= log(1.0 - phi * phi);
+            } else {
+                double g, pk = step_phi(phi, a->dtr[j][k], &g);
+                double u = r - pk * prev;
+                ss += u * u / g;
+                lg += log(g);
+            }
+            prev = r;
+        }
+    }
+    *ret_lg = lg;
+    return ss;
+}
+
 /* Maximum-likelihood-style estimates: phi from the lag-one regression,
  * sigma^2 the mean squared innovation (the first sample of a chain with its
- * stationary weight). */
-static void ar_estimate(const ar_stats *a, int coloured, double phi_fixed, bc_dg_noise_est *ret)
+ * stationary weight); with uneven runs (even: the sums of the even ones
+ * only) the profile likelihood over phi is minimised instead. */
+static void ar_estimate(const ar_stats *a, const ar_stats *even, int coloured, double phi_fixed,
+                        bc_dg_noise_est *ret)
 {
     double phi = 0.0;
+    ret->used = a->n > 0;
+    ret->n = a->n;
+    if (a->n_uneven > 0 && a->n > 0) {
+        double lg;
+        if (coloured && phi_fixed >= 0.0) {
+            phi = phi_fixed;
+        } else if (coloured) { /* golden section on [0, PHI_MAX] */
+            const double gr = 0.6180339887498949;
+            double lo = 0.0, hi = PHI_MAX;
+            double x1 = hi - gr * (hi - lo), x2 = lo + gr * (hi - lo);
+            double n = (double)a->n, l1, l2;
+            double f1 = n * log(ar_uneven_ss(a, even, x1, &l1) / n) + l1;
+            double f2 = n * log(ar_uneven_ss(a, even, x2, &l2) / n) + l2;
+            for (int it = 0; it < GOLDEN_EVALS; it++) {
+                if (f1 < f2) {
+                    hi = x2;
+                    x2 = x1;
+                    f2 = f1;
+                    x1 = hi - gr * (hi - lo);
+                    f1 = n * log(ar_uneven_ss(a, even, x1, &l1) / n) + l1;
+                } else {
+                    lo = x1;
+                    x1 = x2;
+                    f1 = f2;
+                    x2 = lo + gr * (hi - lo);
+                    f2 = n * log(ar_uneven_ss(a, even, x2, &l2) / n) + l2;
+                }
+            }
+            phi = 0.5 * (lo + hi);
+        }
+        double ss = ar_uneven_ss(a, even, phi, &lg);
+        ret->phi = phi;
+        ret->log_g_sum = lg;
+        ret->sigma = sqrt(fmax(ss / (double)a->n, 1e-30));
+        return;
+    }
     if (coloured && phi_fixed >= 0.0)
         phi = phi_fixed;
     else if (coloured && a->s00 > 0.0)
         phi = fmin(fmax(a->s01 / a->s00, 0.0), PHI_MAX);
     double ss = a->first2 * (1.0 - phi * phi) + a->s11 - 2.0 * phi * a->s01 + phi * phi * a->s00;
-    ret->used = a->n > 0;
     ret->phi = phi;
-    ret->n = a->n;
+    ret->log_g_sum = -(double)a->chains * log(1.0 - phi * phi);
     ret->sigma = a->n > 0 ? sqrt(fmax(ss / (double)a->n, 1e-30)) : 1.0;
-}
-
-static size_t count_chains(const ar_stats *a)
-{
-    return a->chains;
 }
 
 /* Noise estimates (phi_fixed >= 0: that AR coefficient) and -2 ln L at
  * the context's last simulation. */
 static void score(bc__dg_ctx *c, double phi_fixed, bc_dg_fit *ret)
 {
-    ar_stats st[BC_DG_NQ];
+    ar_stats st[BC_DG_NQ], even[BC_DG_NQ];
     memset(st, 0, sizeof st);
+    memset(even, 0, sizeof even);
     for (int i = 0; i < c->n_runs; i++) {
         if (!c->active[i])
             continue;
@@ -329,24 +508,29 @@ static void score(bc__dg_ctx *c, double phi_fixed, bc_dg_fit *ret)
         const bc_dg_sim *s = &c->sim[i];
         if (is_summary(r)) {
             double meas = r->stop_distance_m, sim = s->stop_distance_m;
-            ar_add(&st[BC_DG_Q_DISTANCE_SUMMARY], &meas, &sim, 1);
+            ar_add(&st[BC_DG_Q_DISTANCE_SUMMARY], &meas, &sim, 1, NULL);
             continue;
         }
-        ar_add(&st[BC_DG_Q_SPEED], r->v_mps, s->v_mps, r->n);
-        if (r->has_p_bc)
-            ar_add(&st[BC_DG_Q_PRESSURE], r->p_bc_bar, s->p_bc_bar, r->n);
+        ar_add(&st[BC_DG_Q_SPEED], r->v_mps, s->v_mps, r->n, c->dtr[i]);
+        if (!c->dtr[i])
+            ar_add(&even[BC_DG_Q_SPEED], r->v_mps, s->v_mps, r->n, NULL);
+        if (r->has_p_bc) {
+            ar_add(&st[BC_DG_Q_PRESSURE], r->p_bc_bar, s->p_bc_bar, r->n, c->dtr[i]);
+            if (!c->dtr[i])
+                ar_add(&even[BC_DG_Q_PRESSURE], r->p_bc_bar, s->p_bc_bar, r->n, NULL);
+        }
     }
     double m2ll = 0.0;
     size_t n_obs = 0;
     int k_noise = 0;
     for (int q = 0; q < BC_DG_NQ; q++) {
         bc_dg_noise_est *e = &ret->noise[q];
-        ar_estimate(&st[q], q != BC_DG_Q_DISTANCE_SUMMARY, phi_fixed, e);
+        ar_estimate(&st[q], &even[q], q != BC_DG_Q_DISTANCE_SUMMARY, phi_fixed, e);
+        e->step_s = c->step_s;
         if (!e->used)
             continue;
         double nq = (double)e->n;
-        m2ll += nq * (log(2.0 * 3.14159265358979323846 * e->sigma * e->sigma) + 1.0) -
-                (double)count_chains(&st[q]) * log(1.0 - e->phi * e->phi);
+        m2ll += nq * (log(2.0 * 3.14159265358979323846 * e->sigma * e->sigma) + 1.0) + e->log_g_sum;
         n_obs += e->n;
         k_noise += q == BC_DG_Q_DISTANCE_SUMMARY ? 1 : 2;
     }

@@ -58,6 +58,40 @@ if grep -q '<svg' "$TMP/dg/report.html" && grep -q 'pressure_shortfall' "$TMP/dg
   ok "report has SVG plots and the candidates"
 else bad "report.html content"; fi
 
+# --- the same runs as a logger writes them: recording-start time origin
+# (+10 s), ';' separators with units in the header, a repeated last stamp ---
+for f in "$TMP"/runs/run-0*.csv; do
+  py 'import sys
+src, dst = sys.argv[1], sys.argv[2]
+lines = open(src).read().splitlines()
+out = []
+for ln in lines:
+    if ln.startswith("#") or not ln:
+        out.append(ln); continue
+    cells = ln.split(",")
+    if cells[0] == "t_s":
+        units = {"t_s": "t_s [s]", "v_mps": "v_mps (m/s)", "p_bc_bar": "p_bc_bar [bar]"}
+        out.append(";".join(units.get(c, c) for c in cells) + ";logger_channel"); continue
+    cells[0] = "%.3f" % (float(cells[0]) + 10.0)
+    out.append(";".join(cells) + ";7")
+out.append(out[-1])
+open(dst, "w").write("\n".join(out) + "\n")' "$f" "$TMP/runs/shifted-$(basename "$f")"
+done
+expect_exit 0 "diagnose runs shifted by 10 s" "$BC" diagnose --train "$ADE" "$TMP"/runs/shifted-run-0*.csv --json
+if py 'import json,sys
+d=json.load(open(sys.argv[1]))
+assert d["verdict"] == "named", d["verdict"]
+assert [e["name"] for e in d["effects"]] == ["pressure_shortfall"], d["effects"]
+for r in d["runs"]:
+    assert abs(r["command_time_s"] - 10.0) < 1e-6, r["command_time_s"]
+    assert r["command_source"].startswith("emergency column") or r["command_source"].startswith("brake_demand column"), r["command_source"]
+' "$TMP/out"; then ok "command found at 10 s in every run, the same effect named"; else bad "shifted runs: $(head -c 400 "$TMP/out")"; fi
+if [ "$(grep -c 'brake command at t_s = 10.000 s' "$TMP/err")" = 5 ] &&
+  [ "$(grep -c "ignored (not in the format): 'logger_channel'" "$TMP/err")" = 5 ] &&
+  [ "$(grep -c '1 row(s) repeat the time stamp' "$TMP/err")" = 5 ]; then
+  ok "stderr: the command, the ignored column and the merged stamp, once per file"
+else bad "stderr of shifted runs: $(cat "$TMP/err")"; fi
+
 # the updated train file is a train file: bcurve stop reproduces run 3 (the
 # 75 km/h emergency run) within 2 m (noise and the v0 estimate)
 measured="$(py 'import json,sys; d=json.load(open(sys.argv[1])); print(d["runs"][2]["stop_distance_m"])' "$TMP/dg.json")"
@@ -83,12 +117,15 @@ expect_exit 0 "diagnose --summary text" "$BC" diagnose --train "$ADE" --summary 
 if grep -q '^verdict: none' "$TMP/out"; then ok "text output"; else bad "text output: $(head -n 2 "$TMP/out")"; fi
 
 # --- bad input ---
-printf '# measured run v1\nt_s,v_mps,emergency\n0,10,1\n0,9,1\n' > "$TMP/bad.csv"
-expect_exit 1 "non-monotonic time" "$BC" diagnose --train "$ADE" "$TMP/bad.csv"
-if grep -q 'bad.csv:4' "$TMP/err"; then ok "error names file and line"; else bad "error: $(cat "$TMP/err")"; fi
+printf '# measured run v1\nt_s,v_mps,emergency\n0,10,1\n1,9,1\n0.5,8,1\n' > "$TMP/bad.csv"
+expect_exit 1 "decreasing time" "$BC" diagnose --train "$ADE" "$TMP/bad.csv"
+if grep -q 'bad.csv:5: t_s 0.5 is less than 1 on line 4' "$TMP/err"; then ok "error names file and both lines"; else bad "error: $(cat "$TMP/err")"; fi
+printf '# measured run v1\ntime;speed\n0;10\n' > "$TMP/nohead.csv"
+expect_exit 1 "header without t_s" "$BC" diagnose --train "$ADE" "$TMP/nohead.csv"
+if grep -q "the header found: 'time;speed'" "$TMP/err"; then ok "error shows the header found"; else bad "error: $(cat "$TMP/err")"; fi
 printf '# measured run v1\nt_s,v_mps\n0,10\n1,9\n' > "$TMP/nocmd.csv"
 expect_exit 1 "no brake command" "$BC" diagnose --train "$ADE" "$TMP/nocmd.csv"
-if grep -q 'nocmd.csv: no brake command' "$TMP/err"; then ok "names the missing command"; else bad "error: $(cat "$TMP/err")"; fi
+if grep -q 'nocmd.csv: no brake command: add an emergency column' "$TMP/err"; then ok "names the missing command"; else bad "error: $(cat "$TMP/err")"; fi
 # a run the model as given cannot stop (a 40 per mille descent, a weak service command)
 python3 -c 'import json,sys; t=json.load(open(sys.argv[1])); t["effects"]={"gradient":{"grad_permille":-40}}; json.dump(t,open(sys.argv[2],"w"))' "$ADE" "$TMP/downhill.json"
 printf '# measured run v1\nt_s,v_mps,brake_demand\n0,10,0.05\n1,10.2,0.05\n' > "$TMP/weak.csv"

@@ -143,7 +143,30 @@ static int read_summary(const char *path, bc_dg_run *runs, int *ret_n)
     return 0;
 }
 
-static int read_runs(const dg_args *a, bc_dg_run *runs, int *ret_n)
+/* What the reader did to a run that the user should know, once per file. */
+static void report_reading(const char *path, const bc_measured_run *m, const bc_dg_run *r)
+{
+    if (m->n_unknown > 0) {
+        fprintf(stderr, "bcurve diagnose: %s: column(s) ignored (not in the format):", path);
+        for (size_t k = 0; k < m->n_unknown; k++)
+            fprintf(stderr, "%s '%s'", k ? "," : "", m->unknown[k]);
+        fputc('\n', stderr);
+    }
+    if (m->n_repeated > 0)
+        fprintf(stderr,
+                "bcurve diagnose: %s: %zu row(s) repeat the time stamp of the row before (first "
+                "on line %zu): merged, the later row's values win\n",
+                path, m->n_repeated, m->first_repeated_line);
+    if (m->n_untimed > 0)
+        fprintf(stderr,
+                "bcurve diagnose: %s: %zu row(s) without t_s (first on line %zu): dropped\n", path,
+                m->n_untimed, m->first_untimed_line);
+    fprintf(stderr, "bcurve diagnose: %s: brake command at t_s = %.3f s (%s)%s\n", path,
+            r->command_time_s, r->command_source,
+            r->command_time_s != 0.0 ? ": the run is shifted to it" : "");
+}
+
+static int read_runs(const dg_args *a, const bc_train *t, bc_dg_run *runs, int *ret_n)
 {
     if (a->summary_path)
         return read_summary(a->summary_path, runs, ret_n);
@@ -155,16 +178,16 @@ static int read_runs(const dg_args *a, bc_dg_run *runs, int *ret_n)
             *ret_n = i;
             return -1;
         }
-        int rc = bc_dg_run_from_measured(&m, a->runs[i], &runs[i], err, sizeof err);
+        int rc = bc_dg_run_from_measured_model(&m, a->runs[i], t, a->opt.dt_s, &runs[i], err,
+                                               sizeof err);
+        if (rc == 0)
+            report_reading(a->runs[i], &m, &runs[i]);
         bc_measured_run_free(&m);
         if (rc < 0) {
-            bc_args_error(CMD, "%s", err);
+            bc_args_error(CMD, "%s", rc == -ENOMEM ? "out of memory" : err);
             *ret_n = i;
             return -1;
         }
-        if (m.n_unknown > 0)
-            fprintf(stderr, "bcurve diagnose: %s: %zu unknown column(s) ignored\n", a->runs[i],
-                    m.n_unknown);
     }
     *ret_n = a->n_runs;
     return 0;
@@ -253,7 +276,7 @@ int bc_cmd_diagnose(int argc, char **argv)
         bc_args_error(CMD, "%s", err);
         goto done;
     }
-    if (read_runs(&a, runs, &n_runs) < 0)
+    if (read_runs(&a, t, runs, &n_runs) < 0)
         goto done;
     if (check_runs(t, runs, n_runs, a.opt.dt_s) < 0)
         goto done;

@@ -44,6 +44,7 @@ static json_t *noise_json(const bc_dg_noise_est *e)
     json_object_set_new(o, "sigma_innovation", num(e->sigma));
     json_object_set_new(o, "phi", num(e->phi));
     json_object_set_new(o, "n", json_integer((json_int_t)e->n));
+    json_object_set_new(o, "step_s", num(e->step_s));
     return o;
 }
 
@@ -104,6 +105,9 @@ json_t *bc__dg_report_json(const bc_dg_result *r, const bc_dg_run *runs, int n_r
         json_object_set_new(x, "samples", json_integer((json_int_t)runs[i].n));
         json_object_set_new(x, "cylinder_pressure_measured", json_boolean(runs[i].has_p_bc));
         json_object_set_new(x, "stop_distance_m", num(runs[i].stop_distance_m));
+        json_object_set_new(x, "command_time_s",
+                            runs[i].n ? num(runs[i].command_time_s) : json_null());
+        json_object_set_new(x, "command_source", json_string(runs[i].command_source));
         json_array_append_new(ra, x);
     }
     json_object_set_new(o, "runs", ra);
