@@ -90,6 +90,7 @@ add_library(bc_diagnose STATIC
   diagnose/effects_lib.c
   diagnose/fitmodel.c
   diagnose/diagnose.c
+  diagnose/adequacy.c
 )
 target_include_directories(bc_diagnose PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bc_diagnose PUBLIC bc_io bc_physics m)

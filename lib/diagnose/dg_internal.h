@@ -79,6 +79,23 @@ int bc__dg_fit(bc__dg_ctx *c, double *theta, int outer, bc_dg_fit *ret, bc_lm_re
  * fit->effects). */
 void bc__dg_theta_from_fit(const bc__dg_ctx *c, const bc_dg_fit *fit, double *theta);
 
+/* The whitened residuals at theta with the context's noise (layout of
+ * c->off / c->len; a sample not measured gives 0). */
+int bc__dg_whitened(bc__dg_ctx *c, const double *theta, double *ret_r);
+
+/* The smallest innovation deviation of quantity q the noise model admits
+ * (what a sensor resolves). */
+double bc__dg_sigma_floor(int q);
+
+/* Regularised upper incomplete gamma function Q(a, x). */
+double bc__dg_gamma_q(double a, double x);
+
+/* Ljung-Box whiteness of the final model's innovations at theta (model
+ * and noise set up in c) into res->adequacy_run[] and res->adequacy
+ * (statistic, dof, p-value; `structured` and `segments` are decided by
+ * the caller). */
+int bc__dg_adequacy(bc__dg_ctx *c, const double *theta, const bc_dg_fit *fit, bc_dg_result *res);
+
 /* Cost of theta with the context's noise (no fit). */
 int bc__dg_cost(bc__dg_ctx *c, const double *theta, double *ret);
 

@@ -3,6 +3,7 @@
 #include "diagnose/dg_internal.h"
 
 #include <errno.h>
+#include <stdio.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -28,6 +29,8 @@ const char *bc_dg_verdict_name(bc_dg_verdict v)
         return "named";
     case BC_DG_AMBIGUOUS:
         return "ambiguous";
+    case BC_DG_PARTIAL:
+        return "partial";
     default:
         return "none";
     }
@@ -161,10 +164,10 @@ static void fill_candidate(const bc__dg_ctx *c, const bc_dg_fit *fit, const bc_l
 
 /* Held-out speed RMS of a model fitted without each run in turn. */
 static int held_out_rms(bc__dg_ctx *c, const bc__dg_model *m, const bc_dg_fit *full,
-                        double *ret_rms)
+                        double *ret_rms, double *ret_stop_err)
 {
-    double ss = 0.0;
-    size_t n = 0;
+    double ss = 0.0, ss_d = 0.0;
+    size_t n = 0, n_d = 0;
     int active[BC_DG_MAX_RUNS];
     for (int out = 0; out < c->n_runs; out++) {
         const bc_dg_run *r = &c->runs[out];
@@ -201,8 +204,14 @@ static int held_out_rms(bc__dg_ctx *c, const bc__dg_model *m, const bc_dg_fit *f
             ss += dv * dv;
             n++;
         }
+        double dd = c->sim[out].stop_distance_m - r->stop_distance_m;
+        if (isfinite(dd)) {
+            ss_d += dd * dd;
+            n_d++;
+        }
     }
     *ret_rms = n ? sqrt(ss / (double)n) : NAN;
+    *ret_stop_err = n_d ? sqrt(ss_d / (double)n_d) : NAN;
     return 0;
 }
 
@@ -301,11 +310,14 @@ static double ar_mean_se(double sd, double phi, int m)
     return sd * sqrt(fmax(f, 1.0 / m) / m);
 }
 
-static void add_segments(bc_dg_result *res, const bc_dg_run *r, int run, int q, const double *resid,
-                         double sd, double phi)
+/* The segments of one run's residuals (stored in res when store), their
+ * number returned. */
+static int add_segments(bc_dg_result *res, const bc_dg_run *r, int run, int q, const double *resid,
+                        double sd, double phi, int store)
 {
+    int found = 0;
     if (r->n < 3 || !(sd > 0.0))
-        return;
+        return 0;
     double dt = (r->t_s[r->n - 1] - r->t_s[0]) / (double)(r->n - 1);
     int m = dt > 0.0 ? (int)lround(SEGMENT_WINDOW_S / dt) : 3;
     if (m < 3)
@@ -354,13 +366,15 @@ static void add_segments(bc_dg_result *res, const bc_dg_run *r, int run, int q, 
             double vb = isnan(seg.v_end_mps) ? 0.0 : seg.v_end_mps;
             seg.e_start_j_per_kg = fmax(0.5 * (v0 * v0 - va * va), 0.0);
             seg.e_end_j_per_kg = fmax(0.5 * (v0 * v0 - vb * vb), 0.0);
-            if (res->n_segments < BC_DG_MAX_SEGMENTS)
+            found++;
+            if (store && res->n_segments < BC_DG_MAX_SEGMENTS)
                 res->segments[res->n_segments++] = seg;
-            else
+            else if (store)
                 res->segments_truncated = 1;
             open = 0;
         }
     }
+    return found;
 }
 
 /* Localisation: residuals of the model as given (nominal nuisances, the
@@ -411,8 +425,15 @@ static int localise(bc__dg_ctx *c, bc_dg_result *res, const int *all)
     for (int q = 0; q < NQ && rc == 0; q++) {
         double sd, phi;
         series_noise((const double *const *)fin_res[q], n, c->n_runs, &sd, &phi);
-        for (int i = 0; i < c->n_runs; i++)
-            add_segments(res, &c->runs[i], i, q, base_res[q][i], sd, phi);
+        for (int i = 0; i < c->n_runs; i++) {
+            add_segments(res, &c->runs[i], i, q, base_res[q][i], sd, phi, 1);
+            /* what the final model leaves in the fitted quantities (the
+             * adequacy test; distance and deceleration are derived from the
+             * speed, their residuals are not AR(1)) */
+            if (q == 0 || q == 3)
+                res->adequacy_run[i].segments +=
+                    add_segments(res, &c->runs[i], i, q, fin_res[q][i], sd, phi, 0);
+        }
     }
     for (int q = 0; q < NQ; q++) {
         for (int i = 0; i < c->n_runs; i++) {
@@ -476,9 +497,11 @@ static int run_round(bc__dg_ctx *c, const bc_dg_options *opt, const int *all, bc
     if (opt->leave_one_out && n_fit_runs >= 2) {
         bc__dg_model with = *cur;
         with.effect[with.n_effects++] = cand[0].effect;
-        int rc = held_out_rms(c, &with, &fits[cand[0].effect], &cand[0].loo_rms_mps);
+        int rc = held_out_rms(c, &with, &fits[cand[0].effect], &cand[0].loo_rms_mps,
+                              &cand[0].loo_stop_err_m);
         if (rc == 0)
-            rc = held_out_rms(c, cur, cur_fit, &cand[0].loo_base_rms_mps);
+            rc = held_out_rms(c, cur, cur_fit, &cand[0].loo_base_rms_mps,
+                              &cand[0].loo_base_stop_err_m);
         if (rc < 0)
             return rc;
         cand[0].loo_done = 1;
@@ -491,6 +514,113 @@ static int run_round(bc__dg_ctx *c, const bc_dg_options *opt, const int *all, bc
     cur->effect[cur->n_effects++] = cand[0].effect;
     *cur_fit = fits[cand[0].effect];
     *ret_done = 0;
+    return 0;
+}
+
+static int worse(double after, double before)
+{
+    return isfinite(after) && isfinite(before) &&
+           after > before * (1.0 + BC_DG_WORSE_REL) + BC_DG_WORSE_M;
+}
+
+/* Sanity before "named" (diagnose.h step 6): nuisances at a bound, and a
+ * model that makes the stopping distances worse (overall, or held out for
+ * an effect when it was added) loses its effects; one that still does is
+ * not to be written. */
+static int sanity(const bc_train *t, const bc_dg_run *runs, int n_runs, const bc_dg_options *opt,
+                  bc_dg_result *res, bc_train *after)
+{
+    const bc_dg_fit *f = &res->final;
+    const double tol = 1e-9;
+    res->mass_at_bound = fabs(fabs(f->mass_factor - 1.0) - BC__DG_MASS_REL) < tol;
+    res->davis_at_bound = fabs(fabs(f->davis_factor - 1.0) - BC__DG_DAVIS_REL) < tol;
+    for (int i = 0; i < n_runs; i++)
+        res->dv0_at_bound[i] = runs[i].n > 0 && fabs(fabs(f->dv0_mps[i]) - BC__DG_DV0_MPS) < tol;
+    if (res->n_named == 0) {
+        if (worse(res->gap_after.stop_distance_error_m, res->gap_before.stop_distance_error_m)) {
+            res->model_ok = 0;
+            snprintf(res->reason, sizeof res->reason,
+                     "the calibrated nuisances make the stopping-distance error worse (%.2f m "
+                     "against %.2f m as given): no model is written",
+                     res->gap_after.stop_distance_error_m, res->gap_before.stop_distance_error_m);
+        }
+        return 0;
+    }
+    const bc_dg_effect_def *defs = bc_dg_effect_defs();
+    int held_out_worse = -1;
+    for (int i = 0; i < res->n_candidates; i++) {
+        const bc_dg_candidate *cd = &res->candidates[i];
+        if (cd->named && cd->loo_done && worse(cd->loo_stop_err_m, cd->loo_base_stop_err_m))
+            held_out_worse = i;
+    }
+    int overall_worse =
+        worse(res->gap_after.stop_distance_error_m, res->gap_before.stop_distance_error_m);
+    if (held_out_worse < 0 && !overall_worse)
+        return 0;
+    if (overall_worse)
+        snprintf(res->reason, sizeof res->reason,
+                 "withdrawn: with the named effect(s) the stopping-distance error gets worse "
+                 "(%.2f m against %.2f m as given)",
+                 res->gap_after.stop_distance_error_m, res->gap_before.stop_distance_error_m);
+    else
+        snprintf(res->reason, sizeof res->reason,
+                 "withdrawn: with %s the held-out stopping-distance error gets worse (%.2f m "
+                 "against %.2f m without it)",
+                 defs[res->candidates[held_out_worse].effect].name,
+                 res->candidates[held_out_worse].loo_stop_err_m,
+                 res->candidates[held_out_worse].loo_base_stop_err_m);
+    res->n_withdrawn = res->n_named;
+    memcpy(res->withdrawn, res->named, sizeof res->named);
+    for (int i = 0; i < res->n_candidates; i++) {
+        if (res->candidates[i].named) {
+            res->candidates[i].named = 0;
+            res->candidates[i].withdrawn = 1;
+        }
+    }
+    res->n_named = 0;
+    res->verdict = res->ambiguous[0] >= 0 ? BC_DG_AMBIGUOUS : BC_DG_NONE;
+    res->final = res->base;
+    int rc = bc_dg_result_train(t, res, after);
+    if (rc == 0)
+        rc = bc_dg_gap_compute(after, runs, n_runs, opt->dt_s, &res->gap_after);
+    if (rc == 0 &&
+        worse(res->gap_after.stop_distance_error_m, res->gap_before.stop_distance_error_m)) {
+        res->model_ok = 0;
+        size_t len = strlen(res->reason);
+        snprintf(res->reason + len, sizeof res->reason - len,
+                 "; the nuisances alone make it worse too: no model is written");
+    }
+    return rc;
+}
+
+/* Adequacy of the final model (diagnose.h step 6) and the verdict partial
+ * when the named effects leave structure. */
+static int adequacy(bc__dg_ctx *c, bc_dg_result *res, const int *all)
+{
+    bc__dg_model m = {res->n_named, {0}};
+    memcpy(m.effect, res->named, sizeof res->named);
+    bc__dg_ctx_setup(c, &m, all);
+    for (int q = 0; q < BC_DG_NQ; q++) {
+        c->phi[q] = res->final.noise[q].phi;
+        c->sigma[q] = res->final.noise[q].used ? res->final.noise[q].sigma : 1.0;
+    }
+    c->noise_set = 1;
+    double theta[BC_LM_MAX_PARAMS];
+    bc__dg_theta_from_fit(c, &res->final, theta);
+    int rc = bc__dg_adequacy(c, theta, &res->final, res);
+    if (rc < 0)
+        return rc;
+    int any_seg = 0;
+    for (int i = 0; i < c->n_runs; i++) {
+        bc_dg_adequacy *a = &res->adequacy_run[i];
+        a->structured = (a->tested && a->p_value < BC_DG_STRUCTURE_P) || a->segments > 0;
+        any_seg += a->segments;
+    }
+    res->adequacy.segments = any_seg;
+    res->adequacy.structured =
+        (res->adequacy.tested && res->adequacy.p_value < BC_DG_STRUCTURE_P) || any_seg > 0;
+    if (res->verdict == BC_DG_NAMED && res->adequacy.structured)
+        res->verdict = BC_DG_PARTIAL;
     return 0;
 }
 
@@ -523,11 +653,9 @@ int bc_dg_diagnose(const bc_train *t, const bc_dg_run *runs, int n_runs, const b
         if (done)
             break;
     }
-    if (rc == 0) {
+    if (rc == 0)
         ret->final = cur_fit;
-        rc = localise(&c, ret, all);
-    }
-    ret->simulations = c.simulations;
+    ret->model_ok = 1;
     bc_train *after = rc == 0 ? malloc(sizeof *after) : NULL;
     if (rc == 0 && !after)
         rc = -ENOMEM;
@@ -537,6 +665,13 @@ int bc_dg_diagnose(const bc_train *t, const bc_dg_run *runs, int n_runs, const b
         rc = bc_dg_result_train(t, ret, after);
     if (rc == 0)
         rc = bc_dg_gap_compute(after, runs, n_runs, opt->dt_s, &ret->gap_after);
+    if (rc == 0)
+        rc = sanity(t, runs, n_runs, opt, ret, after);
+    if (rc == 0)
+        rc = localise(&c, ret, all);
+    if (rc == 0)
+        rc = adequacy(&c, ret, all);
+    ret->simulations = c.simulations;
     free(after);
     bc__dg_ctx_free(&c);
     return rc;

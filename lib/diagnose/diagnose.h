@@ -43,6 +43,12 @@
 #define BC_DG_MAX_SEGMENTS 256
 #define BC_DG_DECISIVE_BIC 10.0 /* "very strong" on the Kass-Raftery scale */
 #define BC_DG_AMBIGUOUS_BIC 6.0 /* "strong": less than this between two is no decision */
+#define BC_DG_LB_LAGS 10        /* lags of the whiteness test of the innovations */
+#define BC_DG_STRUCTURE_P 1e-3  /* below this p-value the residuals are structured */
+/* a stopping-distance error is worse when it grows by more than this
+ * fraction plus BC_DG_WORSE_M */
+#define BC_DG_WORSE_REL 0.02
+#define BC_DG_WORSE_M 0.1
 
 typedef struct bc_dg_effect_param {
     const char *key; /* name in the train file and the output */
@@ -104,9 +110,22 @@ typedef struct bc_dg_candidate {
     int loo_done;
     double loo_rms_mps, loo_base_rms_mps; /* held-out speed RMS with and without it */
     int named;
+    double loo_stop_err_m, loo_base_stop_err_m; /* held-out stop distance RMS error, same */
+    int withdrawn; /* named, then withdrawn: the stopping distances got worse */
 } bc_dg_candidate;
 
-typedef enum { BC_DG_NONE, BC_DG_NAMED, BC_DG_AMBIGUOUS } bc_dg_verdict;
+/* partial: effects named, but structure remains in the residuals. */
+typedef enum { BC_DG_NONE, BC_DG_NAMED, BC_DG_AMBIGUOUS, BC_DG_PARTIAL } bc_dg_verdict;
+
+/* Is what the final model leaves noise? (diagnose.h step 6) */
+typedef struct bc_dg_adequacy {
+    int tested;       /* enough samples above the sensor resolution */
+    int structured;   /* p_value < BC_DG_STRUCTURE_P or segments > 0 */
+    double statistic; /* Ljung-Box Q of the whitened innovations */
+    int dof;
+    double p_value;
+    int segments; /* significant segments of the final model's residuals */
+} bc_dg_adequacy;
 
 typedef struct bc_dg_segment {
     int run;
@@ -153,6 +172,16 @@ typedef struct bc_dg_result {
     bc_dg_gap gap_before, gap_after;
     int simulations;         /* stops simulated */
     int n_failed_candidates; /* left out: a run could not be simulated with them */
+    bc_dg_adequacy adequacy_run[BC_DG_MAX_RUNS], adequacy;
+    /* sanity: nuisances of the final fit at a bound */
+    int mass_at_bound, davis_at_bound, dv0_at_bound[BC_DG_MAX_RUNS];
+    /* the effects named and then withdrawn because the stopping distances
+     * got worse with them, and why; model_ok 0: the final model itself
+     * makes them worse and must not be written */
+    int n_withdrawn;
+    int withdrawn[BC_DG_MAX_NAMED];
+    int model_ok;
+    char reason[256];
 } bc_dg_result;
 
 /* Diagnose n_runs runs (1 .. BC_DG_MAX_RUNS) of train t (finished; its own

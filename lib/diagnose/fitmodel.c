@@ -34,6 +34,15 @@
 /* a step within this relative tolerance of the reference is the reference */
 #define STEP_REL_TOL 1e-6
 #define GOLDEN_EVALS 24
+/* innovation deviations below these are below what the sensors resolve
+ * (0.0036 km/h, 1 mbar, 5 cm): a run of the model itself must not make any
+ * effect look decisive by its rounding alone */
+static const double sigma_floor[BC_DG_NQ] = {1e-3, 1e-3, 0.05};
+
+double bc__dg_sigma_floor(int q)
+{
+    return q >= 0 && q < BC_DG_NQ ? sigma_floor[q] : 0.0;
+}
 
 static int cmp_double(const void *a, const void *b)
 {
@@ -354,6 +363,11 @@ static int residual_fn(void *user, const double *theta, int block, double *ret_r
     return 0;
 }
 
+int bc__dg_whitened(bc__dg_ctx *c, const double *theta, double *ret_r)
+{
+    return residual_fn(c, theta, -1, ret_r);
+}
+
 int bc__dg_cost(bc__dg_ctx *c, const double *theta, double *ret)
 {
     double *r = malloc((c->m ? c->m : 1) * sizeof *r);
@@ -529,8 +543,11 @@ static void score(bc__dg_ctx *c, double phi_fixed, bc_dg_fit *ret)
         e->step_s = c->step_s;
         if (!e->used)
             continue;
-        double nq = (double)e->n;
-        m2ll += nq * (log(2.0 * 3.14159265358979323846 * e->sigma * e->sigma) + 1.0) + e->log_g_sum;
+        double nq = (double)e->n, s2_ml = e->sigma * e->sigma;
+        if (e->sigma < sigma_floor[q])
+            e->sigma = sigma_floor[q];
+        double s2 = e->sigma * e->sigma;
+        m2ll += nq * (log(2.0 * 3.14159265358979323846 * s2) + s2_ml / s2) + e->log_g_sum;
         n_obs += e->n;
         k_noise += q == BC_DG_Q_DISTANCE_SUMMARY ? 1 : 2;
     }
