@@ -36,6 +36,9 @@ typedef struct outcome {
     double held_before, held_after;             /* noise-free truth */
     double held_noisy_before, held_noisy_after; /* measured */
     size_t held_n;
+    double lb_p;  /* whiteness p-value of the final model's innovations */
+    int segs;     /* segments the final model leaves */
+    char reason[256];
 } outcome;
 
 static bc_train base;
@@ -102,6 +105,9 @@ static void run_case(int i)
     if (o->rc == 0) {
         o->verdict = (int)res->verdict;
         o->n_named = res->n_named;
+        o->lb_p = res->adequacy.p_value;
+        o->segs = res->adequacy.segments;
+        snprintf(o->reason, sizeof o->reason, "%s", res->reason);
         memcpy(o->named, res->named, sizeof o->named);
         const bc_dg_effect_def *defs = bc_dg_effect_defs();
         for (int k = 0; k < cases[i].n_hidden; k++) {
@@ -235,11 +241,13 @@ int main(void)
         sa += o->held_after;
         nb += o->held_noisy_before;
         na += o->held_noisy_after;
-        printf("single %-20s %-14s = %-8g seed %-6llu -> %-9s %-20s fitted %-10.4g (%.1f %%)\n",
+        printf("single %-20s %-14s = %-8g seed %-6llu -> %-9s %-20s fitted %-10.4g (%.1f %%)"
+               " residual p %.2g, %d segment(s) %s\n",
                defs[c->effect[0]].name, defs[c->effect[0]].params[c->param[0]].key, c->value[0],
                (unsigned long long)c->seed,
                o->rc ? "ERROR" : bc_dg_verdict_name((bc_dg_verdict)o->verdict),
-               o->n_named ? defs[o->named[0]].name : "-", o->fitted[0], 100 * rel);
+               o->n_named ? defs[o->named[0]].name : "-", o->fitted[0], 100 * rel, o->lb_p,
+               o->segs, o->reason);
     }
     int false_named = 0, n_null = first_pair - first_null;
     for (int i = first_null; i < first_pair; i++) {

@@ -45,6 +45,8 @@ static const char help[] =
     "  --dt-s DT             simulation step, 0.001..0.05 s (default 0.01)\n"
     "  --max-effects N       effects named at most, 0..3 (default 3)\n"
     "  --no-loo              skip the leave-one-run-out confirmation\n"
+    "  --ignore-train-mismatch  diagnose runs whose metadata train= names another\n"
+    "                        train than the --train file\n"
     "  --help                this text\n"
     "\n"
     "Exit codes: 0 diagnosis done (whatever the verdict), 1 a file unreadable or\n"
@@ -57,6 +59,7 @@ typedef struct dg_args {
     const char *runs[MAX_FILES];
     int n_runs;
     int json;
+    int ignore_train_mismatch;
     bc_dg_options opt;
 } dg_args;
 
@@ -91,6 +94,8 @@ static int parse_args(int argc, char **argv, dg_args *a)
             a->json = 1;
         } else if (strcmp(argv[i], "--no-loo") == 0) {
             a->opt.leave_one_out = 0;
+        } else if (strcmp(argv[i], "--ignore-train-mismatch") == 0) {
+            a->ignore_train_mismatch = 1;
         } else if ((m = BC_ARGS_OPT("--dt-s")) != 0) {
             if (m < 0 || bc_args_number_in(CMD, "--dt-s", val, 0.001, 0.05, &a->opt.dt_s) < 0)
                 return -1;
@@ -178,6 +183,21 @@ static int read_runs(const dg_args *a, const bc_train *t, bc_dg_run *runs, int *
             *ret_n = i;
             return -1;
         }
+        const char *meta_train = bc_measured_meta_get(&m, "train");
+        if (meta_train && strcmp(meta_train, t->name) != 0) {
+            if (!a->ignore_train_mismatch) {
+                bc_args_error(CMD,
+                              "%s: the run's metadata says train=%s, but %s is '%s' (give "
+                              "--ignore-train-mismatch to diagnose it against this train anyway)",
+                              a->runs[i], meta_train, a->train_path, t->name);
+                bc_measured_run_free(&m);
+                *ret_n = i;
+                return -1;
+            }
+            fprintf(stderr,
+                    "bcurve diagnose: %s: train=%s in the run, '%s' given: mismatch ignored\n",
+                    a->runs[i], meta_train, t->name);
+        }
         int rc = bc_dg_run_from_measured_model(&m, a->runs[i], t, a->opt.dt_s, &runs[i], err,
                                                sizeof err);
         if (rc == 0)
@@ -220,6 +240,39 @@ static int check_runs(const bc_train *t, const bc_dg_run *runs, int n_runs, doub
     return rc;
 }
 
+/* The parameters of the final model at a bound, and what the residuals
+ * still show. */
+static void print_sanity(const bc_dg_result *r, const bc_dg_run *runs, int n_runs)
+{
+    const bc_dg_effect_def *d = bc_dg_effect_defs();
+    int n = 0;
+    if (r->mass_at_bound)
+        printf("%s mass_factor = %.4f", n++ ? "," : "at bound:", r->final.mass_factor);
+    if (r->davis_at_bound)
+        printf("%s davis_factor = %.4f", n++ ? "," : "at bound:", r->final.davis_factor);
+    for (int i = 0; i < n_runs; i++)
+        if (r->dv0_at_bound[i])
+            printf("%s dv0_mps[%s] = %+.3f", n++ ? "," : "at bound:", runs[i].name,
+                   r->final.dv0_mps[i]);
+    for (int k = 0; k < r->n_named; k++) {
+        const bc_dg_effect_def *e = &d[r->named[k]];
+        for (int j = 0; j < e->n_params; j++) {
+            double v = *(const double *)(const void *)((const char *)&r->final.effects +
+                                                       e->params[j].offset);
+            if (v <= e->params[j].lo || v >= e->params[j].hi)
+                printf("%s %s.%s = %.4g", n++ ? "," : "at bound:", e->name, e->params[j].key, v);
+        }
+    }
+    if (n)
+        printf(" (the fit wants more than its bounds allow: read the result with care)\n");
+    const bc_dg_adequacy *q = &r->adequacy;
+    if (q->tested)
+        printf("residuals: %s (Ljung-Box Q = %.1f, %d dof, p = %.3g; %d segment(s) left)\n",
+               q->structured ? "structured: the model does not explain everything"
+                             : "noise as modelled",
+               q->statistic, q->dof, q->p_value, q->segments);
+}
+
 static void print_text(const bc_dg_result *r, const bc_dg_run *runs, int n_runs)
 {
     const bc_dg_effect_def *d = bc_dg_effect_defs();
@@ -230,6 +283,9 @@ static void print_text(const bc_dg_result *r, const bc_dg_run *runs, int n_runs)
     if (r->ambiguous[0] >= 0)
         printf("could not tell apart: %s and %s\n", d[r->ambiguous[0]].name,
                d[r->ambiguous[1]].name);
+    if (r->reason[0])
+        printf("reason: %s\n", r->reason);
+    print_sanity(r, runs, n_runs);
     printf("nuisances: mass x %.4f, Davis x %.3f\n", r->final.mass_factor, r->final.davis_factor);
     printf("%-5s %-20s %10s  %s\n", "round", "candidate", "delta_BIC", "parameters (95 %)");
     for (int i = 0; i < r->n_candidates; i++) {
@@ -298,6 +354,11 @@ int bc_cmd_diagnose(int argc, char **argv)
     snprintf(source, sizeof source, "bcurve diagnose on %d run(s): verdict %s", n_runs,
              bc_dg_verdict_name(res->verdict));
     void *doc = NULL;
+    if (!res->model_ok) {
+        if (a.model_out || a.out_dir)
+            fprintf(stderr, "bcurve diagnose: no model written: %s\n", res->reason);
+        model_path = NULL;
+    }
     if (bc__dg_write_train(a.train_path, res->final.mass_factor, res->final.davis_factor,
                            &res->final.effects, source, model_path, &doc, err, sizeof err) < 0) {
         bc_args_error(CMD, "%s", err);

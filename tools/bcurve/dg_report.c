@@ -76,7 +76,59 @@ static json_t *candidate_json(const bc_dg_candidate *c)
         json_object_set_new(o, "leave_one_out", json_null());
     }
     json_object_set_new(o, "named", json_boolean(c->named));
+    json_object_set_new(o, "withdrawn", json_boolean(c->withdrawn));
+    if (c->loo_done) {
+        json_t *l = json_object_get(o, "leave_one_out");
+        json_object_set_new(l, "stop_distance_error_m", num(c->loo_stop_err_m));
+        json_object_set_new(l, "base_stop_distance_error_m", num(c->loo_base_stop_err_m));
+    }
     return o;
+}
+
+/* The whiteness test of one run or of all (brakecurve-diagnosis/1
+ * residual_test). */
+static json_t *adequacy_json(const bc_dg_adequacy *a)
+{
+    json_t *o = json_object();
+    json_object_set_new(o, "tested", json_boolean(a->tested));
+    json_object_set_new(o, "test", json_string("Ljung-Box on the whitened innovations"));
+    json_object_set_new(o, "lags", json_integer(BC_DG_LB_LAGS));
+    json_object_set_new(o, "statistic", num(a->statistic));
+    json_object_set_new(o, "dof", json_integer(a->dof));
+    json_object_set_new(o, "p_value", num(a->p_value));
+    json_object_set_new(o, "p_threshold", json_real(BC_DG_STRUCTURE_P));
+    json_object_set_new(o, "segments", json_integer(a->segments));
+    return o;
+}
+
+/* Every parameter of the final model at a bound, as "name" strings. */
+static json_t *at_bound_json(const bc_dg_result *r, const bc_dg_run *runs, int n_runs)
+{
+    const bc_dg_effect_def *defs = bc_dg_effect_defs();
+    json_t *a = json_array();
+    char buf[BC_DG_NAME_MAX + 32];
+    if (r->mass_at_bound)
+        json_array_append_new(a, json_string("mass_factor"));
+    if (r->davis_at_bound)
+        json_array_append_new(a, json_string("davis_factor"));
+    for (int i = 0; i < n_runs; i++) {
+        if (r->dv0_at_bound[i]) {
+            snprintf(buf, sizeof buf, "dv0_mps[%s]", runs[i].name);
+            json_array_append_new(a, json_string(buf));
+        }
+    }
+    for (int k = 0; k < r->n_named; k++) {
+        const bc_dg_effect_def *d = &defs[r->named[k]];
+        for (int j = 0; j < d->n_params; j++) {
+            double v = *(const double *)(const void *)((const char *)&r->final.effects +
+                                                       d->params[j].offset);
+            if (v <= d->params[j].lo || v >= d->params[j].hi) {
+                snprintf(buf, sizeof buf, "%s.%s", d->name, d->params[j].key);
+                json_array_append_new(a, json_string(buf));
+            }
+        }
+    }
+    return a;
 }
 
 static const bc_dg_candidate *named_candidate(const bc_dg_result *r, int effect)
@@ -108,10 +160,20 @@ json_t *bc__dg_report_json(const bc_dg_result *r, const bc_dg_run *runs, int n_r
         json_object_set_new(x, "command_time_s",
                             runs[i].n ? num(runs[i].command_time_s) : json_null());
         json_object_set_new(x, "command_source", json_string(runs[i].command_source));
+        json_object_set_new(x, "residual_structured", json_boolean(r->adequacy_run[i].structured));
+        json_object_set_new(x, "residual_test", adequacy_json(&r->adequacy_run[i]));
         json_array_append_new(ra, x);
     }
     json_object_set_new(o, "runs", ra);
     json_object_set_new(o, "verdict", json_string(bc_dg_verdict_name(r->verdict)));
+    json_object_set_new(o, "reason", r->reason[0] ? json_string(r->reason) : json_null());
+    json_object_set_new(o, "residual_structured", json_boolean(r->adequacy.structured));
+    json_object_set_new(o, "residual_test", adequacy_json(&r->adequacy));
+    json_object_set_new(o, "at_bound", at_bound_json(r, runs, n_runs));
+    json_t *wd = json_array();
+    for (int k = 0; k < r->n_withdrawn; k++)
+        json_array_append_new(wd, json_string(defs[r->withdrawn[k]].name));
+    json_object_set_new(o, "withdrawn", wd);
     json_t *eff = json_array();
     for (int k = 0; k < r->n_named; k++) {
         const bc_dg_candidate *c = named_candidate(r, r->named[k]);
@@ -203,6 +265,7 @@ json_t *bc__dg_report_json(const bc_dg_result *r, const bc_dg_run *runs, int n_r
     json_object_set_new(o, "gap_after", gap_json(&r->gap_after, runs, n_runs));
     json_t *mo = json_object();
     json_object_set_new(mo, "path", model_path ? json_string(model_path) : json_null());
+    json_object_set_new(mo, "written", json_boolean(model_path != NULL && r->model_ok));
     json_object_set(mo, "train", model_doc);
     json_object_set_new(o, "model_out", mo);
     json_object_set_new(o, "simulations", json_integer(r->simulations));
