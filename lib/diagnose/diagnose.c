@@ -313,7 +313,7 @@ static double ar_mean_se(double sd, double phi, int m)
 /* The segments of one run's residuals (stored in res when store), their
  * number returned. */
 static int add_segments(bc_dg_result *res, const bc_dg_run *r, int run, int q, const double *resid,
-                        double sd, double phi, int store)
+                        double sd, double phi, int store, double z_min)
 {
     int found = 0;
     if (r->n < 3 || !(sd > 0.0))
@@ -342,7 +342,7 @@ static int add_segments(bc_dg_result *res, const bc_dg_run *r, int run, int q, c
         double mean = cnt ? s / cnt : 0.0;
         double z = cnt ? fabs(mean) / se : 0.0;
         size_t mid = k + (size_t)m / 2;
-        if (z > SEGMENT_Z) {
+        if (z > z_min) {
             if (!open) {
                 memset(&seg, 0, sizeof seg);
                 seg.run = run;
@@ -359,7 +359,7 @@ static int add_segments(bc_dg_result *res, const bc_dg_run *r, int run, int q, c
             sum_open += mean;
             n_open++;
         }
-        if (open && (z <= SEGMENT_Z || k + (size_t)m == r->n)) {
+        if (open && (z <= z_min || k + (size_t)m == r->n)) {
             seg.mean_residual = sum_open / n_open;
             double v0 = r->v0_mps;
             double va = isnan(seg.v_start_mps) ? v0 : seg.v_start_mps;
@@ -425,14 +425,19 @@ static int localise(bc__dg_ctx *c, bc_dg_result *res, const int *all)
     for (int q = 0; q < NQ && rc == 0; q++) {
         double sd, phi;
         series_noise((const double *const *)fin_res[q], n, c->n_runs, &sd, &phi);
+        /* not below what the sensors resolve (speed, distance, deceleration,
+         * pressure): a run of the model itself has no segments */
+        static const double sd_floor[NQ] = {1e-3, 0.05, 0.01, 1e-3};
+        if (!(sd >= sd_floor[q]))
+            sd = sd_floor[q];
         for (int i = 0; i < c->n_runs; i++) {
-            add_segments(res, &c->runs[i], i, q, base_res[q][i], sd, phi, 1);
+            add_segments(res, &c->runs[i], i, q, base_res[q][i], sd, phi, 1, SEGMENT_Z);
             /* what the final model leaves in the fitted quantities (the
              * adequacy test; distance and deceleration are derived from the
              * speed, their residuals are not AR(1)) */
             if (q == 0 || q == 3)
-                res->adequacy_run[i].segments +=
-                    add_segments(res, &c->runs[i], i, q, fin_res[q][i], sd, phi, 0);
+                res->adequacy_run[i].segments += add_segments(res, &c->runs[i], i, q, fin_res[q][i],
+                                                              sd, phi, 0, BC_DG_STRUCTURE_Z);
         }
     }
     for (int q = 0; q < NQ; q++) {

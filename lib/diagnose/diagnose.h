@@ -44,11 +44,12 @@
 #define BC_DG_DECISIVE_BIC 10.0 /* "very strong" on the Kass-Raftery scale */
 #define BC_DG_AMBIGUOUS_BIC 6.0 /* "strong": less than this between two is no decision */
 #define BC_DG_LB_LAGS 10        /* lags of the whiteness test of the innovations */
-#define BC_DG_STRUCTURE_P 1e-3  /* below this p-value the residuals are structured */
+#define BC_DG_STRUCTURE_P 1e-4  /* below this p-value the residuals are structured */
+#define BC_DG_STRUCTURE_Z 5.0   /* a segment the final model leaves: beyond this z */
 /* a stopping-distance error is worse when it grows by more than this
  * fraction plus BC_DG_WORSE_M */
-#define BC_DG_WORSE_REL 0.02
-#define BC_DG_WORSE_M 0.1
+#define BC_DG_WORSE_REL 0.05
+#define BC_DG_WORSE_M 0.5
 
 typedef struct bc_dg_effect_param {
     const char *key; /* name in the train file and the output */

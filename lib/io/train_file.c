@@ -141,11 +141,31 @@ static const effect_field effect_fields[] = {
     {"pressure_shortfall", "loss", offsetof(bc_effects, pressure_loss), 0, 0.9},
     {"gradient", "grad_permille", offsetof(bc_effects, grad_permille), -50, 50},
     {"running_resistance", "head_wind_mps", offsetof(bc_effects, head_wind_mps), -40, 40},
+    {"running_resistance", "delta_a_n", offsetof(bc_effects, davis_delta_a_n), -1e5, 1e5},
+    {"running_resistance", "delta_b_n_per_mps", offsetof(bc_effects, davis_delta_b_n_per_mps), -1e4,
+     1e4},
+    {"running_resistance", "delta_c_n_per_mps2", offsetof(bc_effects, davis_delta_c_n_per_mps2),
+     -1e3, 1e3},
+#define SHAPE(e, f)                                                                                \
+    {e, "d_0_kmh", offsetof(bc_effects, f[0]), -0.8, 2},                                           \
+        {e, "d_20_kmh", offsetof(bc_effects, f[1]), -0.8, 2},                                      \
+        {e, "d_40_kmh", offsetof(bc_effects, f[2]), -0.8, 2},                                      \
+        {e, "d_60_kmh", offsetof(bc_effects, f[3]), -0.8, 2},                                      \
+        {e, "d_80_kmh", offsetof(bc_effects, f[4]), -0.8, 2},                                      \
+        {e, "d_100_kmh", offsetof(bc_effects, f[5]), -0.8, 2},                                     \
+        {e, "d_120_kmh", offsetof(bc_effects, f[6]), -0.8, 2},                                     \
+        {e, "d_140_kmh", offsetof(bc_effects, f[7]), -0.8, 2},                                     \
+    {                                                                                              \
+        e, "d_160_kmh", offsetof(bc_effects, f[8]), -0.8, 2                                        \
+    }
+    SHAPE("friction_speed_shape", friction_shape),
+    SHAPE("adhesion_speed_shape", adhesion_shape),
+#undef SHAPE
 };
 
 static int read_effect(parser *p, json_t *o, const char *effect)
 {
-    const char *keys[4];
+    const char *keys[BC_EFFECTS_SHAPE_KNOTS];
     size_t n = 0;
     for (size_t i = 0; i < N(effect_fields); i++) {
         if (strcmp(effect_fields[i].effect, effect) == 0)
@@ -165,8 +185,9 @@ static int read_effect(parser *p, json_t *o, const char *effect)
 static int read_effects(parser *p, json_t *o)
 {
     static const char *const keys[] = {
-        "friction_fade", "low_adhesion",       "brake_delay", "pressure_shortfall",
-        "gradient",      "running_resistance", "source"};
+        "friction_fade", "low_adhesion",       "brake_delay",          "pressure_shortfall",
+        "gradient",      "running_resistance", "friction_speed_shape", "adhesion_speed_shape",
+        "source"};
     TRY(bc__jcheck_keys(p->c, o, keys, N(keys), NULL));
     const char *s = NULL;
     TRY(bc__jget_string(p->c, o, "source", 0, 0, 0, &s));

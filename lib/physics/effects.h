@@ -17,19 +17,36 @@
  *   pressure_shortfall  p' = p (1 - pressure_loss)
  *   gradient            an extra track gradient grad_permille (+ uphill)
  *   running_resistance  a head wind w: R' = R + c ((v + w)|v + w| - v^2),
- *                       c the train's Davis c coefficient */
+ *                       c the train's Davis c coefficient, and a Davis
+ *                       correction R' = R + dA + dB v + dC v^2 (part of
+ *                       bc_train_davis: the c of the head wind includes dC)
+ *
+ * Generic correction terms (shapes a diagnosis discovers outside the
+ * library, docs/diagnose.md): piecewise-linear multipliers over speed,
+ * 1 + d(v), d linear between knots every BC_EFFECTS_SHAPE_STEP_KMH from 0
+ * to 160 km/h and constant beyond:
+ *   friction_speed_shape  mu' = mu (1 + d_f(v))  (shoe friction)
+ *   adhesion_speed_shape  mu_adh'(v) = mu_adh(v) (1 + d_a(v)) */
 #ifndef BC_PHYSICS_EFFECTS_H
 #define BC_PHYSICS_EFFECTS_H
 
+#define BC_EFFECTS_SHAPE_KNOTS 9
+#define BC_EFFECTS_SHAPE_STEP_KMH 20.0
+
 typedef struct bc_effects {
-    double fade_loss;         /* 0 .. 0.8 */
-    double fade_per_j_per_kg; /* 0 .. 0.05 kg/J */
-    double adhesion_mu_max;   /* 0: off; otherwise 0.01 .. 1 */
-    double delay_extra_s;     /* 0 .. 10 s */
-    double delay_stretch;     /* 0 .. 5 (build-up 1 + stretch times slower) */
-    double pressure_loss;     /* 0 .. 0.9 */
-    double grad_permille;     /* -50 .. 50, positive uphill */
-    double head_wind_mps;     /* -40 .. 40, positive against the train */
+    double fade_loss;                              /* 0 .. 0.8 */
+    double fade_per_j_per_kg;                      /* 0 .. 0.05 kg/J */
+    double adhesion_mu_max;                        /* 0: off; otherwise 0.01 .. 1 */
+    double delay_extra_s;                          /* 0 .. 10 s */
+    double delay_stretch;                          /* 0 .. 5 (build-up 1 + stretch times slower) */
+    double pressure_loss;                          /* 0 .. 0.9 */
+    double grad_permille;                          /* -50 .. 50, positive uphill */
+    double head_wind_mps;                          /* -40 .. 40, positive against the train */
+    double davis_delta_a_n;                        /* -1e5 .. 1e5 N */
+    double davis_delta_b_n_per_mps;                /* -1e4 .. 1e4 N/(m/s) */
+    double davis_delta_c_n_per_mps2;               /* -1e3 .. 1e3 N/(m/s)^2 */
+    double friction_shape[BC_EFFECTS_SHAPE_KNOTS]; /* d_f at 0, 20, .. 160 km/h: -0.8 .. 2 */
+    double adhesion_shape[BC_EFFECTS_SHAPE_KNOTS]; /* d_a, same knots: -0.8 .. 2 */
 } bc_effects;
 
 /* 1 if any term differs from "no effect". */
@@ -52,6 +69,28 @@ static inline double bc_effects_wind_force_n(const bc_effects *e, double c_n_per
 {
     double u = v_mps + e->head_wind_mps;
     return c_n_per_mps2 * (u * (u < 0.0 ? -u : u) - v_mps * v_mps);
+}
+
+/* 1 + d(v) of a speed shape (knots d[], see above). */
+static inline double bc_effects_shape_factor(const double *d, double v_mps)
+{
+    double x = v_mps * 3.6 / BC_EFFECTS_SHAPE_STEP_KMH;
+    if (!(x > 0.0))
+        return 1.0 + d[0];
+    if (x >= BC_EFFECTS_SHAPE_KNOTS - 1)
+        return 1.0 + d[BC_EFFECTS_SHAPE_KNOTS - 1];
+    int k = (int)x;
+    double u = x - k;
+    return 1.0 + d[k] + u * (d[k + 1] - d[k]);
+}
+
+/* 1 if the shape d[] is not all zero. */
+static inline int bc_effects_shape_any(const double *d)
+{
+    for (int k = 0; k < BC_EFFECTS_SHAPE_KNOTS; k++)
+        if (d[k] != 0.0)
+            return 1;
+    return 0;
 }
 
 /* Friction factor of friction_fade after e_j_per_kg dissipated. */

@@ -412,7 +412,8 @@ static double force_reference(const bc_stop_plan *p, int j, double v_mps, double
 {
     const bc_train *t = p->train;
     double t_s = (double)j * p->cfg.dt_s;
-    double mu_adh = bc_adhesion_mu(&p->cfg.adhesion, v_mps);
+    double mu_adh = bc_adhesion_mu(&p->cfg.adhesion, v_mps) *
+                    bc_effects_shape_factor(p->fx.adhesion_shape, v_mps);
     if (p->fx.adhesion_mu_max > 0.0)
         mu_adh = fmin(mu_adh, p->fx.adhesion_mu_max);
     double f = 0.0;
@@ -446,8 +447,8 @@ static int prepare_groups(const bc_stop_plan *p, double v0_mps, group_run *gr)
     const double k = p->cfg.dt_s / p->eq_mass_kg;
     const bc_adhesion *adh = &p->cfg.adhesion;
     const double mu_adh_v0 = bc_adhesion_mu(adh, v0_mps);
-    if (p->fx.adhesion_mu_max > 0.0)
-        return 1; /* the capped limit is not of the rational form */
+    if (p->fx.adhesion_mu_max > 0.0 || bc_effects_shape_any(p->fx.adhesion_shape))
+        return 1; /* the capped or shaped limit is not of the rational form */
     for (int g = 0; g < p->n_groups; g++) {
         const group *grp = &p->groups[g];
         const bc_friction_law *law = &p->train->friction[grp->law];
@@ -514,6 +515,7 @@ static int run(const bc_stop_plan *p, double v0_mps, int reference, bc_trace_fn 
     const double r1 = p->davis.b_n_per_mps * k, r2 = p->davis.c_n_per_mps2 * k;
     const int fading = p->fx.fade_loss != 0.0 || p->fx.fade_per_j_per_kg != 0.0;
     const int windy = p->fx.head_wind_mps != 0.0;
+    const int shaped = bc_effects_shape_any(p->fx.friction_shape);
     double v = v0_mps, s = 0.0, t_s = 0.0;
     double e_j_per_kg = 0.0, fade = 1.0;
     int adh = 0, rc = 0;
@@ -521,8 +523,9 @@ static int run(const bc_stop_plan *p, double v0_mps, int reference, bc_trace_fn 
     for (;; j++) {
         if (fading)
             fade = bc_effects_fade_factor(&p->fx, e_j_per_kg);
-        double fbk = reference ? force_reference(p, j, v, v0_mps, fade, &adh, &rc) * k
-                               : force_grouped(p, gr, j, v, fade, &adh, &rc);
+        double fr = shaped ? fade * bc_effects_shape_factor(p->fx.friction_shape, v) : fade;
+        double fbk = reference ? force_reference(p, j, v, v0_mps, fr, &adh, &rc) * k
+                               : force_grouped(p, gr, j, v, fr, &adh, &rc);
         if (rc < 0)
             return rc;
         double dv = fbk + (r0 + v * (r1 + r2 * v)); /* > 0 when slowing */

@@ -33,6 +33,10 @@ bc_davis bc_train_davis(const bc_train *t)
         if (t->vehicles[k].has_davis)
             d = bc_davis_add(d, t->vehicles[k].davis);
     }
+    /* the Davis correction of the running_resistance effect */
+    d.a_n += t->effects.davis_delta_a_n;
+    d.b_n_per_mps += t->effects.davis_delta_b_n_per_mps;
+    d.c_n_per_mps2 += t->effects.davis_delta_c_n_per_mps2;
     return d;
 }
 

@@ -108,6 +108,26 @@ expect_exit 0 "diagnose effect-free runs" "$BC" diagnose --train "$ADE" "$TMP"/n
 if py 'import json,sys; d=json.load(sys.stdin); sys.exit(0 if d["verdict"]=="none" and d["effects"]==[] else 1)' < "$TMP/out"; then
   ok "verdict none without an effect"; else bad "effect-free verdict: $(head -c 300 "$TMP/out")"; fi
 
+# --- runs of the model itself: KORAIL traces of `bcurve stop --trace`
+# diagnosed against their own train file name nothing ---
+KOR="$SRC/sim-feeds/trains/korail-7600-20flat.json"
+"$BC" stop --train "$KOR" --v0-kmh 60 --brake emergency --trace "$TMP/k1.csv" > /dev/null
+"$BC" stop --train "$KOR" --v0-kmh 90 --brake emergency --trace "$TMP/k2.csv" > /dev/null
+"$BC" stop --train "$KOR" --v0-kmh 70 --brake service --trace "$TMP/k3.csv" > /dev/null
+"$BC" stop --train "$KOR" --v0-kmh 100 --brake service --demand 0.7 --trace "$TMP/k4.csv" > /dev/null
+expect_exit 0 "diagnose KORAIL traces against their own train" "$BC" diagnose --train "$KOR" "$TMP"/k[1-4].csv --json
+if py 'import json,sys
+d=json.load(sys.stdin)
+assert d["verdict"] == "none" and d["effects"] == [], (d["verdict"], d["effects"])
+assert d["residual_structured"] is False
+assert isinstance(d["at_bound"], list) and isinstance(d["withdrawn"], list)
+for r in d["runs"]:
+    assert r["residual_structured"] is False and "p_value" in r["residual_test"]
+' < "$TMP/out"; then ok "own traces: verdict none, residuals not structured"; else bad "KORAIL self-diagnosis: $(head -c 600 "$TMP/out")"; fi
+expect_exit 1 "a run of another train is refused" "$BC" diagnose --train "$ADE" "$TMP/k1.csv"
+if grep -q "k1.csv: the run's metadata says train=KORAIL 7600 + 20 flat wagons (empty), but .*ade19.json is 'ADE 19 railcar' (give --ignore-train-mismatch" "$TMP/err"; then
+  ok "train mismatch names both trains and the option"; else bad "mismatch error: $(cat "$TMP/err")"; fi
+
 # --- summary mode: the published ADE 19 emergency runs (docs/diagnose.md) ---
 SUM="$SRC/sim-feeds/measured/ade19-emergency-summary.csv"
 expect_exit 0 "diagnose --summary ADE 19 emergency runs" "$BC" diagnose --train "$ADE" --summary "$SUM" --json
