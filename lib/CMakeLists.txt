@@ -124,6 +124,7 @@ add_library(bc_diagnose STATIC
   diagnose/fitmodel.c
   diagnose/diagnose.c
   diagnose/adequacy.c
+  diagnose/discover.c
 )
 target_include_directories(bc_diagnose PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bc_diagnose PUBLIC bc_io bc_physics bc_stats m)

@@ -410,11 +410,9 @@ static void diagnose_names_a_hidden_shortfall_and_closes_the_gap(void **state)
     bc_dg_result *res = calloc(1, sizeof *res);
     assert_non_null(res);
     assert_int_equal(bc_dg_diagnose(&ade19, runs, 5, &opt, res), 0);
-    for (int i = 0; i < 5; i++)
-        print_message("run %d: Q %.1f dof %d p %.3g seg %d\n", i, res->adequacy_run[i].statistic,
-                      res->adequacy_run[i].dof, res->adequacy_run[i].p_value,
-                      res->adequacy_run[i].segments);
-    print_message("verdict %s reason %s\n", bc_dg_verdict_name(res->verdict), res->reason);
+    /* the final model's residuals are the noise: not structured */
+    assert_false(res->adequacy.structured);
+    assert_true(res->adequacy.tested);
     assert_int_equal(res->verdict, BC_DG_NAMED);
     assert_int_equal(res->n_named, 1);
     assert_string_equal(bc_dg_effect_defs()[res->named[0]].name, "pressure_shortfall");

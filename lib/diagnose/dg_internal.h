@@ -96,6 +96,14 @@ double bc__dg_gamma_q(double a, double x);
  * the caller). */
 int bc__dg_adequacy(bc__dg_ctx *c, const double *theta, const bc_dg_fit *fit, bc_dg_result *res);
 
+/* Discovery (discover.c) on the final model's simulations of the runs. */
+int bc__dg_discover(const bc_train *final_train, const bc_dg_run *runs, int n_runs,
+                    const bc_dg_sim *sim, bc_dg_discovery *ret);
+
+/* The discovered relative deviation at driver value x (held beyond the
+ * knots). */
+double bc__dg_discovery_at(const bc_dg_discovery *d, double x);
+
 /* Cost of theta with the context's noise (no fit). */
 int bc__dg_cost(bc__dg_ctx *c, const double *theta, double *ret);
 

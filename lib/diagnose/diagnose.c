@@ -629,6 +629,63 @@ static int adequacy(bc__dg_ctx *c, bc_dg_result *res, const int *all)
     return 0;
 }
 
+/* Step 7: the shape the final model leaves, and with the speed as its
+ * driver the friction_speed_shape term that closes the gap best (the
+ * fitted shape times 0.5 .. 1.5: the bins see the deceleration, the term
+ * acts on the friction). after: scratch. */
+static int discover(const bc_train *t, const bc_dg_run *runs, int n_runs, const bc_dg_options *opt,
+                    bc_dg_result *res, bc_train *after)
+{
+    bc_dg_discovery *d = &res->discovery;
+    bc_dg_sim sim[BC_DG_MAX_RUNS];
+    memset(sim, 0, sizeof sim);
+    bc_dg_work w = {NULL, 0, 0};
+    int rc = bc_dg_result_train(t, res, after);
+    for (int i = 0; i < n_runs && rc == 0; i++) {
+        rc = bc_dg_sim_alloc(&runs[i], &sim[i]);
+        if (rc == 0 && runs[i].n > 0)
+            rc = bc_dg_simulate(after, &runs[i], runs[i].v0_mps + res->final.dv0_mps[i], opt->dt_s,
+                                &w, &sim[i]);
+    }
+    if (rc == 0)
+        rc = bc__dg_discover(after, runs, n_runs, sim, d);
+    d->tried = 1;
+    for (int i = 0; i < n_runs; i++)
+        bc_dg_sim_free(&sim[i]);
+    bc_dg_work_free(&w);
+    if (rc < 0 || !d->found || d->driver != BC_DG_DRIVER_SPEED)
+        return rc;
+    static const double scales[] = {0.5, 0.75, 1.0, 1.25, 1.5};
+    bc_dg_fit best_fit = res->final;
+    double best = res->gap_after.rms_speed_mps;
+    for (size_t k = 0; k < sizeof scales / sizeof scales[0] && rc == 0; k++) {
+        bc_dg_fit f = res->final;
+        for (int j = 0; j < BC_EFFECTS_SHAPE_KNOTS; j++) {
+            double dv = scales[k] * bc__dg_discovery_at(d, j * BC_EFFECTS_SHAPE_STEP_KMH);
+            f.effects.friction_shape[j] = fmin(fmax(f.effects.friction_shape[j] + dv, -0.8), 2.0);
+        }
+        rc = bc_dg_train_apply(t, f.mass_factor, f.davis_factor, &f.effects, after);
+        bc_dg_gap g;
+        if (rc == 0)
+            rc = bc_dg_gap_compute(after, runs, n_runs, opt->dt_s, &g);
+        if (rc == -ETIME || rc == -EDOM) {
+            rc = 0;
+            continue;
+        }
+        if (rc == 0 && g.rms_speed_mps < best &&
+            !worse(g.stop_distance_error_m, res->gap_after.stop_distance_error_m)) {
+            best = g.rms_speed_mps;
+            best_fit = f;
+            d->term_added = 1;
+            d->term_scale = scales[k];
+            d->gap_after = g;
+        }
+    }
+    if (rc == 0 && d->term_added)
+        res->final = best_fit;
+    return rc;
+}
+
 int bc_dg_diagnose(const bc_train *t, const bc_dg_run *runs, int n_runs, const bc_dg_options *opt,
                    bc_dg_result *ret)
 {
@@ -676,6 +733,8 @@ int bc_dg_diagnose(const bc_train *t, const bc_dg_run *runs, int n_runs, const b
         rc = localise(&c, ret, all);
     if (rc == 0)
         rc = adequacy(&c, ret, all);
+    if (rc == 0 && ret->adequacy.structured)
+        rc = discover(t, runs, n_runs, opt, ret, after);
     ret->simulations = c.simulations;
     free(after);
     bc__dg_ctx_free(&c);

@@ -157,6 +157,36 @@ typedef struct bc_dg_discriminator {
     int measure_pressure;      /* a run with p_bc_bar would tell them apart */
 } bc_dg_discriminator;
 
+/* Discovery outside the library (step 7, discover.c). */
+#define BC_DG_DISC_MAX_KNOTS 6
+enum {
+    BC_DG_DRIVER_SPEED,
+    BC_DG_DRIVER_PRESSURE,
+    BC_DG_DRIVER_ENERGY,
+    BC_DG_DRIVER_TIME,
+    BC_DG_N_DRIVERS
+};
+
+typedef struct bc_dg_discovery {
+    int tried;   /* the final model left structure */
+    int found;   /* a shape decisively better than none (BC_DG_DECISIVE_BIC) */
+    int driver;  /* BC_DG_DRIVER_*, -1: none */
+    int n_knots; /* knots of the best shape */
+    int n_bins;  /* 1 s bins of the braked phases regressed */
+    double knot_x[BC_DG_DISC_MAX_KNOTS]; /* in the driver's unit (bc_dg_driver_unit) */
+    double value[BC_DG_DISC_MAX_KNOTS];  /* relative deviation of the brake force */
+    double ci_lo[BC_DG_DISC_MAX_KNOTS], ci_hi[BC_DG_DISC_MAX_KNOTS]; /* 95 % */
+    double delta_bic;                      /* best shape against no term */
+    double bic_by_driver[BC_DG_N_DRIVERS]; /* best delta BIC per driver (NaN: not fitted) */
+    char description[384];
+    int term_added; /* written into the model as friction_speed_shape */
+    double term_scale;
+    bc_dg_gap gap_after; /* with the term (when added) */
+} bc_dg_discovery;
+
+const char *bc_dg_driver_name(int driver);
+const char *bc_dg_driver_unit(int driver);
+
 typedef struct bc_dg_result {
     bc_dg_verdict verdict;
     int n_named;
@@ -183,6 +213,7 @@ typedef struct bc_dg_result {
     int withdrawn[BC_DG_MAX_NAMED];
     int model_ok;
     char reason[256];
+    bc_dg_discovery discovery;
 } bc_dg_result;
 
 /* Diagnose n_runs runs (1 .. BC_DG_MAX_RUNS) of train t (finished; its own

@@ -128,6 +128,29 @@ expect_exit 1 "a run of another train is refused" "$BC" diagnose --train "$ADE" 
 if grep -q "k1.csv: the run's metadata says train=KORAIL 7600 + 20 flat wagons (empty), but .*ade19.json is 'ADE 19 railcar' (give --ignore-train-mismatch" "$TMP/err"; then
   ok "train mismatch names both trains and the option"; else bad "mismatch error: $(cat "$TMP/err")"; fi
 
+# --- an effect outside the library: a shoe friction 10 % higher near
+# standstill and 20 % lower from 80 km/h (a friction-speed shape the
+# train's law lacks), hidden in the truth train file ---
+py 'import json,sys; t=json.load(open(sys.argv[1])); t["effects"]={"friction_speed_shape":{"d_0_kmh":0.10,"d_20_kmh":0.05,"d_40_kmh":-0.05,"d_60_kmh":-0.15,"d_80_kmh":-0.2,"d_100_kmh":-0.2}}; json.dump(t,open(sys.argv[2],"w"))' "$ADE" "$TMP/truth-fs.json"
+expect_exit 0 "synth with a hidden friction-speed shape" "$BC" synth --train "$TMP/truth-fs.json" --out-dir "$TMP/fs" \
+  --run emergency:50 --run emergency:62 --run emergency:75 --run service:1:52 --run service:0.6:45 --seed 4
+expect_exit 0 "diagnose the friction-speed shape" "$BC" diagnose --train "$ADE" "$TMP"/fs/run-0*.csv --json --out "$TMP/dgfs"
+if py 'import json,sys
+d=json.load(open(sys.argv[1]))
+assert d["verdict"] in ("none", "partial"), d["verdict"]
+assert d["residual_structured"] is True
+x = d["discovered"]
+assert x["found"] and x["driver"] == "speed", x
+k = x["knots"]
+assert k[0]["relative_brake_force_deviation"] > 0.03 and k[-1]["relative_brake_force_deviation"] < -0.1, k
+assert "friction-speed shape" in x["description"]
+assert x["term"] == "friction_speed_shape"
+g0, g1 = d["gap_after"]["overall"], d["gap_after_discovered"]["overall"]
+assert g1["rms_speed_mps"] < 0.5 * g0["rms_speed_mps"], (g0, g1)
+sh = d["model_out"]["train"]["effects"]["friction_speed_shape"]
+assert sh["d_80_kmh"] < -0.1 and sh["d_0_kmh"] > 0.03, sh
+' "$TMP/out"; then ok "friction-speed shape discovered with speed as driver, added, gap halved"; else bad "discovery: $(head -c 800 "$TMP/out")"; fi
+
 # --- summary mode: the published ADE 19 emergency runs (docs/diagnose.md) ---
 SUM="$SRC/sim-feeds/measured/ade19-emergency-summary.csv"
 expect_exit 0 "diagnose --summary ADE 19 emergency runs" "$BC" diagnose --train "$ADE" --summary "$SUM" --json

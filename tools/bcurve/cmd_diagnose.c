@@ -296,6 +296,24 @@ static void print_text(const bc_dg_result *r, const bc_dg_run *runs, int n_runs)
                    c->ci_hi[k]);
         printf("%s\n", c->named ? "  <- named" : "");
     }
+    const bc_dg_discovery *dz = &r->discovery;
+    if (dz->found) {
+        printf("discovered (outside the library, driver %s, delta_BIC %.1f): %s\n",
+               bc_dg_driver_name(dz->driver), dz->delta_bic, dz->description);
+        printf("  knots (%s):", bc_dg_driver_unit(dz->driver));
+        for (int k = 0; k < dz->n_knots; k++)
+            printf(" %.3g: %+.3f [%+.3f, %+.3f]", dz->knot_x[k], dz->value[k], dz->ci_lo[k],
+                   dz->ci_hi[k]);
+        printf("\n");
+        if (dz->term_added)
+            printf("  added to the model as friction_speed_shape (x %.2f): overall RMS speed "
+                   "%.4f m/s, stop error %.2f m\n",
+                   dz->term_scale, dz->gap_after.rms_speed_mps,
+                   dz->gap_after.stop_distance_error_m);
+    } else if (dz->tried) {
+        printf("discovery: no shape of speed, cylinder pressure, dissipated energy or time "
+               "explains the rest decisively\n");
+    }
     if (r->n_failed_candidates)
         printf("left out: %d candidate fit(s) with which a run could not be simulated (no stop)\n",
                r->n_failed_candidates);

@@ -223,6 +223,13 @@ int bc_cmd_synth(int argc, char **argv)
         bc_args_error(CMD, "%s", err);
         goto out;
     }
+    /* the train file's own generic terms (Davis correction, speed shapes:
+     * not settable with --effect) stay part of the truth */
+    a.fx.davis_delta_a_n = base->effects.davis_delta_a_n;
+    a.fx.davis_delta_b_n_per_mps = base->effects.davis_delta_b_n_per_mps;
+    a.fx.davis_delta_c_n_per_mps2 = base->effects.davis_delta_c_n_per_mps2;
+    memcpy(a.fx.friction_shape, base->effects.friction_shape, sizeof a.fx.friction_shape);
+    memcpy(a.fx.adhesion_shape, base->effects.adhesion_shape, sizeof a.fx.adhesion_shape);
     if (bc_dg_train_apply(base, a.mass_factor, a.davis_factor, &a.fx, truth) < 0) {
         bc_args_error(CMD, "the hidden effects or factors are out of range for this train");
         goto out;

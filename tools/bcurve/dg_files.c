@@ -3,6 +3,8 @@
 
 #include <errno.h>
 #include <math.h>
+#include <stddef.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -88,6 +90,45 @@ int bc__dg_parse_effect(const char *cmd, const char *text, bc_effects *fx)
     return -1;
 }
 
+/* The generic terms of fx (Davis correction, speed shapes; train-file
+ * keys of docs/train-file.md) into the "effects" object o. */
+static void bc__dg_generic_terms_json(const bc_effects *fx, json_t *o)
+{
+    static const struct {
+        const char *key;
+        size_t off;
+    } davis[] = {{"delta_a_n", offsetof(bc_effects, davis_delta_a_n)},
+                 {"delta_b_n_per_mps", offsetof(bc_effects, davis_delta_b_n_per_mps)},
+                 {"delta_c_n_per_mps2", offsetof(bc_effects, davis_delta_c_n_per_mps2)}};
+    for (size_t k = 0; k < sizeof davis / sizeof davis[0]; k++) {
+        double v = *(const double *)(const void *)((const char *)fx + davis[k].off);
+        if (v == 0.0)
+            continue;
+        json_t *rr = json_object_get(o, "running_resistance");
+        if (!rr) {
+            rr = json_object();
+            json_object_set_new(o, "running_resistance", rr);
+        }
+        json_object_set_new(rr, davis[k].key, json_real(v));
+    }
+    const struct {
+        const char *name;
+        const double *d;
+    } shapes[] = {{"friction_speed_shape", fx->friction_shape},
+                  {"adhesion_speed_shape", fx->adhesion_shape}};
+    for (size_t s = 0; s < 2; s++) {
+        if (!bc_effects_shape_any(shapes[s].d))
+            continue;
+        json_t *sh = json_object();
+        for (int k = 0; k < BC_EFFECTS_SHAPE_KNOTS; k++) {
+            char key[32];
+            snprintf(key, sizeof key, "d_%.0f_kmh", k * BC_EFFECTS_SHAPE_STEP_KMH);
+            json_object_set_new(sh, key, json_real(shapes[s].d[k]));
+        }
+        json_object_set_new(o, shapes[s].name, sh);
+    }
+}
+
 void *bc__dg_effects_json(const bc_effects *fx)
 {
     json_t *o = json_object();
@@ -105,6 +146,7 @@ void *bc__dg_effects_json(const bc_effects *fx)
         if (p)
             json_object_set_new(o, defs[e].name, p);
     }
+    bc__dg_generic_terms_json(fx, o);
     return o;
 }
 

@@ -101,6 +101,39 @@ static json_t *adequacy_json(const bc_dg_adequacy *a)
     return o;
 }
 
+/* The shape found outside the library (brakecurve-diagnosis/1
+ * "discovered"): null when the residuals were not structured. */
+static json_t *discovery_json(const bc_dg_discovery *d)
+{
+    if (!d->tried)
+        return json_null();
+    json_t *o = json_object(), *knots = json_array(), *by = json_object();
+    json_object_set_new(o, "found", json_boolean(d->found));
+    json_object_set_new(o, "driver",
+                        d->driver >= 0 ? json_string(bc_dg_driver_name(d->driver)) : json_null());
+    json_object_set_new(o, "unit", json_string(bc_dg_driver_unit(d->driver)));
+    json_object_set_new(o, "delta_bic", num(d->delta_bic));
+    json_object_set_new(o, "bins", json_integer(d->n_bins));
+    for (int k = 0; k < d->n_knots; k++) {
+        json_t *x = json_object(), *ci = json_array();
+        json_object_set_new(x, "at", num(d->knot_x[k]));
+        json_object_set_new(x, "relative_brake_force_deviation", num(d->value[k]));
+        json_array_append_new(ci, num(d->ci_lo[k]));
+        json_array_append_new(ci, num(d->ci_hi[k]));
+        json_object_set_new(x, "ci95", ci);
+        json_array_append_new(knots, x);
+    }
+    json_object_set_new(o, "knots", knots);
+    for (int q = 0; q < BC_DG_N_DRIVERS; q++)
+        json_object_set_new(by, bc_dg_driver_name(q), num(d->bic_by_driver[q]));
+    json_object_set_new(o, "delta_bic_by_driver", by);
+    json_object_set_new(o, "description", d->found ? json_string(d->description) : json_null());
+    json_object_set_new(o, "term",
+                        d->term_added ? json_string("friction_speed_shape") : json_null());
+    json_object_set_new(o, "term_scale", d->term_added ? num(d->term_scale) : json_null());
+    return o;
+}
+
 /* Every parameter of the final model at a bound, as "name" strings. */
 static json_t *at_bound_json(const bc_dg_result *r, const bc_dg_run *runs, int n_runs)
 {
@@ -263,6 +296,10 @@ json_t *bc__dg_report_json(const bc_dg_result *r, const bc_dg_run *runs, int n_r
     json_object_set_new(o, "segments_truncated", json_boolean(r->segments_truncated));
     json_object_set_new(o, "gap_before", gap_json(&r->gap_before, runs, n_runs));
     json_object_set_new(o, "gap_after", gap_json(&r->gap_after, runs, n_runs));
+    json_object_set_new(o, "discovered", discovery_json(&r->discovery));
+    json_object_set_new(o, "gap_after_discovered",
+                        r->discovery.term_added ? gap_json(&r->discovery.gap_after, runs, n_runs)
+                                                : json_null());
     json_t *mo = json_object();
     json_object_set_new(mo, "path", model_path ? json_string(model_path) : json_null());
     json_object_set_new(mo, "written", json_boolean(model_path != NULL && r->model_ok));
