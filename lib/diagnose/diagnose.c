@@ -686,6 +686,177 @@ static int discover(const bc_train *t, const bc_dg_run *runs, int n_runs, const 
     return rc;
 }
 
+#define VAR_GRID 9
+#define VAR_GOLDEN 16
+
+/* Whitened cost of the runs active in c at theta with parameter j = x. */
+static int cost_at(bc__dg_ctx *c, double *theta, int j, double x, double *ret)
+{
+    theta[j] = x;
+    return bc__dg_cost(c, theta, ret);
+}
+
+static double pearson(const double *x, const double *y, int n)
+{
+    double mx = 0, my = 0;
+    for (int i = 0; i < n; i++) {
+        mx += x[i];
+        my += y[i];
+    }
+    mx /= n;
+    my /= n;
+    double sxy = 0, sxx = 0, syy = 0;
+    for (int i = 0; i < n; i++) {
+        sxy += (x[i] - mx) * (y[i] - my);
+        sxx += (x[i] - mx) * (x[i] - mx);
+        syy += (y[i] - my) * (y[i] - my);
+    }
+    return sxx > 0 && syy > 0 ? sxy / sqrt(sxx * syy) : NAN;
+}
+
+/* Step 8: for each named effect, its main parameter fitted per run (the
+ * rest of the final model and its noise held) against the shared value. */
+static int variation(bc__dg_ctx *c, bc_dg_result *res)
+{
+    const bc_dg_effect_def *defs = bc_dg_effect_defs();
+    int n_meas = 0;
+    for (int i = 0; i < c->n_runs; i++)
+        n_meas += c->runs[i].n > 0;
+    if (n_meas < 2)
+        return 0;
+    bc__dg_model m = {res->n_named, {0}};
+    memcpy(m.effect, res->named, sizeof res->named);
+    int j_eff = BC__DG_P_DV0 + c->n_runs;
+    for (int e = 0; e < res->n_named; e++) {
+        const bc_dg_effect_def *d = &defs[res->named[e]];
+        bc_dg_variation *v = &res->variation[res->n_variations++];
+        memset(v, 0, sizeof *v);
+        v->effect = res->named[e];
+        /* the parameter that carries the effect: the first non-zero */
+        int k = 0;
+        double p0 = *(const double *)(const void *)((const char *)&res->final.effects +
+                                                    d->params[0].offset);
+        if (p0 == 0.0 && d->n_params > 1)
+            k = 1;
+        v->param = k;
+        int j = j_eff + k;
+        j_eff += d->n_params;
+        double lo = d->params[k].lo, hi = d->params[k].hi;
+        double m2_shared = 0.0, m2_var = 0.0;
+        size_t n_obs = 0;
+        double order[BC_DG_MAX_RUNS], prior[BC_DG_MAX_RUNS], own[BC_DG_MAX_RUNS];
+        double cum = 0.0;
+        int nv = 0;
+        for (int i = 0; i < c->n_runs; i++) {
+            const bc_dg_run *r = &c->runs[i];
+            double e_own = 0.5 * r->v0_mps * r->v0_mps;
+            if (r->n == 0) {
+                cum += e_own;
+                continue;
+            }
+            int active[BC_DG_MAX_RUNS] = {0};
+            active[i] = 1;
+            bc__dg_ctx_setup(c, &m, active);
+            for (int q = 0; q < BC_DG_NQ; q++) {
+                c->phi[q] = res->final.noise[q].phi;
+                c->sigma[q] = res->final.noise[q].used ? res->final.noise[q].sigma : 1.0;
+            }
+            c->noise_set = 1;
+            double theta[BC_LM_MAX_PARAMS];
+            bc__dg_theta_from_fit(c, &res->final, theta);
+            double shared = theta[j], f_shared;
+            int rc = cost_at(c, theta, j, shared, &f_shared);
+            if (rc < 0)
+                return rc;
+            /* grid, then golden section around the best grid point */
+            double best_x = shared, best_f = f_shared;
+            for (int g = 0; g < VAR_GRID; g++) {
+                double x = lo + (hi - lo) * g / (VAR_GRID - 1), f;
+                rc = cost_at(c, theta, j, x, &f);
+                if (rc == -ETIME || rc == -EDOM)
+                    continue;
+                if (rc < 0)
+                    return rc;
+                if (f < best_f) {
+                    best_f = f;
+                    best_x = x;
+                }
+            }
+            double step = (hi - lo) / (VAR_GRID - 1);
+            double a = fmax(lo, best_x - step), b = fmin(hi, best_x + step);
+            const double gr = 0.6180339887498949;
+            double x1 = b - gr * (b - a), x2 = a + gr * (b - a), f1, f2;
+            if ((rc = cost_at(c, theta, j, x1, &f1)) < 0 && rc != -ETIME && rc != -EDOM)
+                return rc;
+            if (rc < 0)
+                f1 = INFINITY;
+            if ((rc = cost_at(c, theta, j, x2, &f2)) < 0 && rc != -ETIME && rc != -EDOM)
+                return rc;
+            if (rc < 0)
+                f2 = INFINITY;
+            for (int it = 0; it < VAR_GOLDEN; it++) {
+                if (f1 < f2) {
+                    b = x2;
+                    x2 = x1;
+                    f2 = f1;
+                    x1 = b - gr * (b - a);
+                    rc = cost_at(c, theta, j, x1, &f1);
+                    if (rc < 0)
+                        f1 = INFINITY;
+                } else {
+                    a = x1;
+                    x1 = x2;
+                    f1 = f2;
+                    x2 = a + gr * (b - a);
+                    rc = cost_at(c, theta, j, x2, &f2);
+                    if (rc < 0)
+                        f2 = INFINITY;
+                }
+                if (rc < 0 && rc != -ETIME && rc != -EDOM)
+                    return rc;
+            }
+            double xm = f1 < f2 ? x1 : x2, fm = fmin(f1, f2);
+            if (best_f < fm) {
+                xm = best_x;
+                fm = best_f;
+            }
+            /* interval from the curvature of the cost (-2 ln L) */
+            double h = 1e-3 * (hi - lo), fp, fmn;
+            double half = NAN;
+            if (cost_at(c, theta, j, fmin(xm + h, hi), &fp) == 0 &&
+                cost_at(c, theta, j, fmax(xm - h, lo), &fmn) == 0) {
+                double hh = 0.5 * (fmin(xm + h, hi) - fmax(xm - h, lo));
+                double curv = (fp - 2.0 * fm + fmn) / (hh * hh);
+                if (curv > 0.0)
+                    half = 1.96 * sqrt(2.0 / curv);
+            }
+            v->value[i] = xm;
+            v->ci_lo[i] = isfinite(half) ? fmax(xm - half, lo) : lo;
+            v->ci_hi[i] = isfinite(half) ? fmin(xm + half, hi) : hi;
+            m2_shared += f_shared;
+            m2_var += fm;
+            n_obs += c->len[i];
+            order[nv] = i;
+            prior[nv] = cum;
+            own[nv] = e_own;
+            v->n_runs++;
+            nv++;
+            cum += e_own;
+        }
+        v->tested = nv >= 2;
+        v->delta_bic = (m2_var - m2_shared) + (double)(nv - 1) * log((double)(n_obs ? n_obs : 1));
+        v->varies = v->tested && v->delta_bic <= -BC_DG_DECISIVE_BIC;
+        double val[BC_DG_MAX_RUNS];
+        for (int i = 0, u = 0; i < c->n_runs; i++)
+            if (c->runs[i].n > 0)
+                val[u++] = v->value[i];
+        v->r_order = pearson(order, val, nv);
+        v->r_prior_energy = pearson(prior, val, nv);
+        v->r_energy = pearson(own, val, nv);
+    }
+    return 0;
+}
+
 int bc_dg_diagnose(const bc_train *t, const bc_dg_run *runs, int n_runs, const bc_dg_options *opt,
                    bc_dg_result *ret)
 {
@@ -733,6 +904,8 @@ int bc_dg_diagnose(const bc_train *t, const bc_dg_run *runs, int n_runs, const b
         rc = localise(&c, ret, all);
     if (rc == 0)
         rc = adequacy(&c, ret, all);
+    if (rc == 0)
+        rc = variation(&c, ret);
     if (rc == 0 && ret->adequacy.structured)
         rc = discover(t, runs, n_runs, opt, ret, after);
     ret->simulations = c.simulations;

@@ -187,6 +187,22 @@ typedef struct bc_dg_discovery {
 const char *bc_dg_driver_name(int driver);
 const char *bc_dg_driver_unit(int driver);
 
+/* Run-to-run variation of an effect (step 8): one value per run against
+ * one shared value, by the same criterion. */
+typedef struct bc_dg_variation {
+    int effect, param; /* the effect's parameter tested */
+    int tested;
+    int varies;       /* delta_bic <= -BC_DG_DECISIVE_BIC */
+    double delta_bic; /* per-run against shared: -2 ln L change + (runs - 1) ln N */
+    double value[BC_DG_MAX_RUNS], ci_lo[BC_DG_MAX_RUNS], ci_hi[BC_DG_MAX_RUNS];
+    int n_runs;
+    /* Pearson correlation of the per-run values with the run order, with
+     * the kinetic energy per kg dissipated by the runs before (the brakes'
+     * initial energy state when the runs follow each other) and with the
+     * run's own v0^2 / 2 */
+    double r_order, r_prior_energy, r_energy;
+} bc_dg_variation;
+
 typedef struct bc_dg_result {
     bc_dg_verdict verdict;
     int n_named;
@@ -214,6 +230,8 @@ typedef struct bc_dg_result {
     int model_ok;
     char reason[256];
     bc_dg_discovery discovery;
+    int n_variations;
+    bc_dg_variation variation[BC_DG_MAX_NAMED];
 } bc_dg_result;
 
 /* Diagnose n_runs runs (1 .. BC_DG_MAX_RUNS) of train t (finished; its own

@@ -36,6 +36,8 @@ assert d["verdict"] == "named", d["verdict"]
 assert [e["name"] for e in d["effects"]] == ["pressure_shortfall"], d["effects"]
 loss = d["effects"][0]["parameters"]["loss"]
 assert abs(loss - 0.15) <= 0.015, loss
+assert d["effects"][0]["varies_between_runs"] is False, d["effects"][0]
+assert d["residual_structured"] is False and d["discovered"] is None
 c = d["candidates"][0]
 assert {"name","bic","delta_bic","parameters","named"} <= set(c), c.keys()
 assert "ci95" in c["parameters"]["loss"]
@@ -150,6 +152,29 @@ assert g1["rms_speed_mps"] < 0.5 * g0["rms_speed_mps"], (g0, g1)
 sh = d["model_out"]["train"]["effects"]["friction_speed_shape"]
 assert sh["d_80_kmh"] < -0.1 and sh["d_0_kmh"] > 0.03, sh
 ' "$TMP/out"; then ok "friction-speed shape discovered with speed as driver, added, gap halved"; else bad "discovery: $(head -c 800 "$TMP/out")"; fi
+
+# --- an effect that changes between runs: shoes heating through a
+# campaign, friction loss 0.05, 0.10, ... 0.25 in run order ---
+i=0
+for spec in "emergency:50 0.05" "emergency:62 0.10" "emergency:75 0.15" "service:1:52 0.20" "service:0.6:45 0.25"; do
+  set -- $spec; i=$((i+1))
+  "$BC" synth --train "$ADE" --out-dir "$TMP/var$i" --run "$1" --effect "friction_fade.loss=$2" --seed $((20+i)) > /dev/null
+  cp "$TMP/var$i/run-01.csv" "$TMP/campaign-$i.csv"
+done
+expect_exit 0 "diagnose a heating campaign" "$BC" diagnose --train "$ADE" "$TMP"/campaign-[1-5].csv --json
+if py 'import json,sys
+d=json.load(sys.stdin)
+e=[x for x in d["effects"] if x["name"] == "friction_fade"]
+assert e, d["effects"]
+e=e[0]
+assert e["varies_between_runs"] is True, e
+v=e["variation"]
+assert v["parameter"] == "loss" and len(v["per_run"]) == 5
+vals=[p["value"] for p in v["per_run"]]
+assert all(a < b for a, b in zip(vals, vals[1:])), vals
+assert all(p["ci95"][0] <= p["value"] <= p["ci95"][1] for p in v["per_run"])
+assert v["correlation"]["run_order"] > 0.9, v["correlation"]
+' < "$TMP/out"; then ok "friction loss varies between runs, rising with run order"; else bad "campaign: $(head -c 800 "$TMP/out")"; fi
 
 # --- summary mode: the published ADE 19 emergency runs (docs/diagnose.md) ---
 SUM="$SRC/sim-feeds/measured/ade19-emergency-summary.csv"

@@ -296,6 +296,23 @@ static void print_text(const bc_dg_result *r, const bc_dg_run *runs, int n_runs)
                    c->ci_hi[k]);
         printf("%s\n", c->named ? "  <- named" : "");
     }
+    for (int k = 0; k < r->n_variations; k++) {
+        const bc_dg_variation *v = &r->variation[k];
+        if (!v->tested)
+            continue;
+        const bc_dg_effect_def *e = &d[v->effect];
+        printf("%s.%s %s between runs (delta_BIC %.1f per run against shared)", e->name,
+               e->params[v->param].key, v->varies ? "varies" : "does not vary", v->delta_bic);
+        if (v->varies) {
+            printf(":");
+            for (int i = 0; i < n_runs; i++)
+                if (runs[i].n > 0)
+                    printf(" %.4g [%.4g, %.4g]", v->value[i], v->ci_lo[i], v->ci_hi[i]);
+            printf("; correlation with run order %.2f, with the energy of the runs before %.2f",
+                   v->r_order, v->r_prior_energy);
+        }
+        printf("\n");
+    }
     const bc_dg_discovery *dz = &r->discovery;
     if (dz->found) {
         printf("discovered (outside the library, driver %s, delta_BIC %.1f): %s\n",

@@ -101,6 +101,40 @@ static json_t *adequacy_json(const bc_dg_adequacy *a)
     return o;
 }
 
+/* The run-to-run variation of named effect k into its object e. */
+static void variation_json(const bc_dg_result *r, int k, const bc_dg_run *runs, int n_runs,
+                           json_t *e)
+{
+    const bc_dg_variation *v = k < r->n_variations ? &r->variation[k] : NULL;
+    if (!v || !v->tested) {
+        json_object_set_new(e, "varies_between_runs", json_null());
+        return;
+    }
+    const bc_dg_effect_def *d = &bc_dg_effect_defs()[v->effect];
+    json_object_set_new(e, "varies_between_runs", json_boolean(v->varies));
+    json_t *o = json_object(), *pr = json_array(), *cr = json_object();
+    json_object_set_new(o, "parameter", json_string(d->params[v->param].key));
+    json_object_set_new(o, "delta_bic", num(v->delta_bic));
+    for (int i = 0; i < n_runs; i++) {
+        if (runs[i].n == 0)
+            continue;
+        json_t *x = json_object(), *ci = json_array();
+        json_object_set_new(x, "run", json_string(runs[i].name));
+        json_object_set_new(x, "order", json_integer(i + 1));
+        json_object_set_new(x, "value", num(v->value[i]));
+        json_array_append_new(ci, num(v->ci_lo[i]));
+        json_array_append_new(ci, num(v->ci_hi[i]));
+        json_object_set_new(x, "ci95", ci);
+        json_array_append_new(pr, x);
+    }
+    json_object_set_new(o, "per_run", pr);
+    json_object_set_new(cr, "run_order", num(v->r_order));
+    json_object_set_new(cr, "energy_of_runs_before_j_per_kg", num(v->r_prior_energy));
+    json_object_set_new(cr, "own_energy_j_per_kg", num(v->r_energy));
+    json_object_set_new(o, "correlation", cr);
+    json_object_set_new(e, "variation", o);
+}
+
 /* The shape found outside the library (brakecurve-diagnosis/1
  * "discovered"): null when the residuals were not structured. */
 static json_t *discovery_json(const bc_dg_discovery *d)
@@ -226,6 +260,7 @@ json_t *bc__dg_report_json(const bc_dg_result *r, const bc_dg_run *runs, int n_r
         json_object_set_new(e, "parameters", p);
         json_object_set_new(e, "ci95_when_added", ci);
         json_object_set_new(e, "signature", json_string(d->signature));
+        variation_json(r, k, runs, n_runs, e);
         json_array_append_new(eff, e);
     }
     json_object_set_new(o, "effects", eff);
