@@ -4,7 +4,10 @@
  * medium magnitude, every case with coloured noise and a nuisance
  * mismatch. Output lines `NAME: VALUE`: diagnose_5runs_s_median,
  * diagnose_5runs_s_max, simulations_per_diagnosis_median, and per case
- * diagnose_s_<effect>. */
+ * diagnose_s_<effect>; then diagnose_korail_4runs_s: the KORAIL 7600 + 20
+ * flat wagons (sim-feeds/trains/korail-7600-20flat.json), four runs
+ * (emergency 60 and 90 km/h, full service 70, service 0.7 from 100) with
+ * the default coloured noise and no effect (the issue's goal: 5 s). */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -24,6 +27,50 @@ static int cmp(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
     return (x > y) - (x < y);
+}
+
+static int korail(void)
+{
+    static bc_train k;
+    char err[512];
+    if (bc_train_file_read(BC_SOURCE_DIR "/sim-feeds/trains/korail-7600-20flat.json", NULL, 0, &k,
+                           err, sizeof err) < 0) {
+        fprintf(stderr, "bench-diagnose: %s\n", err);
+        return 1;
+    }
+    static const struct {
+        bc_brake_mode mode;
+        double demand, v0_kmh;
+    } runs[] = {{BC_BRAKE_EMERGENCY, 1.0, 60},
+                {BC_BRAKE_EMERGENCY, 1.0, 90},
+                {BC_BRAKE_SERVICE, 1.0, 70},
+                {BC_BRAKE_SERVICE, 0.7, 100}};
+    bc_dg_run r[4];
+    for (int i = 0; i < 4; i++) {
+        if (dg_case_run(&k, runs[i].mode, runs[i].demand, runs[i].v0_kmh, 91 + (uint64_t)i, 1, 1,
+                        &r[i]) < 0) {
+            fprintf(stderr, "bench-diagnose: KORAIL run %d could not be generated\n", i);
+            return 1;
+        }
+    }
+    bc_dg_result *res = calloc(1, sizeof *res);
+    if (!res)
+        return 1;
+    bc_dg_options opt;
+    bc_dg_options_default(&opt);
+    double t0 = now_s();
+    int rc = bc_dg_diagnose(&k, r, 4, &opt, res);
+    double dt = now_s() - t0;
+    if (rc == 0) {
+        printf("diagnose_korail_4runs_s: %.3f\n", dt);
+        printf("diagnose_korail_4runs_verdict: %s\n", bc_dg_verdict_name(res->verdict));
+    } else {
+        fprintf(stderr, "bench-diagnose: the KORAIL diagnosis failed (%d)\n", rc);
+    }
+    free(res);
+    for (int i = 0; i < 4; i++)
+        bc_dg_run_free(&r[i]);
+    return rc < 0 ? 1 : 0;
 }
 
 int main(void)
@@ -86,5 +133,5 @@ int main(void)
     printf("diagnose_5runs_s_median: %.3f\n", secs[N / 2]);
     printf("diagnose_5runs_s_max: %.3f\n", max);
     printf("simulations_per_diagnosis_median: %.0f\n", sims[N / 2]);
-    return 0;
+    return korail();
 }

@@ -2,8 +2,12 @@
 #include "dg_cases.h"
 
 #include <errno.h>
+#include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+#include "io/measured_csv.h"
 
 #include "diagnose/synth.h"
 #include "stats/rng.h"
@@ -42,6 +46,141 @@ int dg_case_run(const bc_train *truth, bc_brake_mode mode, double demand, double
     return rc;
 }
 
+/* Rows of m as text the way a logger writes them: ';' separators, units
+ * in the header, ',' decimal commas, NaN for a missing cell. */
+static char *logger_text(const bc_measured_run *m, size_t *ret_len)
+{
+    size_t cap = 256 + m->n_rows * 160, n = 0;
+    char *t = malloc(cap);
+    if (!t)
+        return NULL;
+    n += (size_t)snprintf(t + n, cap - n, "# measured run v1\n");
+    for (size_t k = 0; k < m->n_meta; k++)
+        n += (size_t)snprintf(t + n, cap - n, "# %s=%s\n", m->meta[k].key, m->meta[k].value);
+    static const char *const unit[BC_MEASURED_COLS] = {"[s]",   "(m/s)", "[m]", "[m/s^2]",
+                                                       "[bar]", "[bar]", "[-]", "[-]"};
+    int first = 1;
+    for (int c = 0; c < BC_MEASURED_COLS; c++) {
+        if (!bc_measured_has(m, (bc_measured_col)c))
+            continue;
+        n += (size_t)snprintf(t + n, cap - n, "%s%s %s", first ? "" : ";",
+                              bc_measured_col_name((bc_measured_col)c), unit[c]);
+        first = 0;
+    }
+    n += (size_t)snprintf(t + n, cap - n, ";channel_7\n");
+    for (size_t i = 0; i < m->n_rows; i++) {
+        first = 1;
+        for (int c = 0; c < BC_MEASURED_COLS; c++) {
+            if (!bc_measured_has(m, (bc_measured_col)c))
+                continue;
+            double v = bc_measured_get(&m->rows[i], (bc_measured_col)c);
+            char cell[40];
+            if (isnan(v))
+                snprintf(cell, sizeof cell, "NaN");
+            else
+                snprintf(cell, sizeof cell, c == 0 ? "%.4f" : "%.6g", v);
+            char *dot = strchr(cell, '.');
+            if (dot)
+                *dot = ',';
+            n += (size_t)snprintf(t + n, cap - n, "%s%s", first ? "" : ";", cell);
+            first = 0;
+        }
+        n += (size_t)snprintf(t + n, cap - n, ";7\n");
+    }
+    *ret_len = n;
+    return t;
+}
+
+/* The logger transformations of m (DG_LOG_* bits, rng for the jitter). */
+static int log_rows(bc_measured_run *m, int logger, bc_rng *rng)
+{
+    if (logger & DG_LOG_JITTER) {
+        size_t out = 0;
+        double step = m->n_rows > 1 ? m->rows[1].t_s - m->rows[0].t_s : 0.1;
+        for (size_t i = 0; i < m->n_rows; i++) {
+            int keep_row = i == 0 || m->rows[i].t_s == 0.0 || bc_rng_uniform(rng) >= 0.1;
+            double j = m->rows[i].t_s == 0.0 ? 0.0 : 0.2 * step * (2.0 * bc_rng_uniform(rng) - 1.0);
+            if (!keep_row)
+                continue;
+            m->rows[out] = m->rows[i];
+            m->rows[out].t_s += j;
+            out++;
+        }
+        m->n_rows = out;
+    }
+    if (logger & DG_LOG_NO_EMERGENCY) {
+        m->present &= ~(1u << BC_MEASURED_EMERGENCY);
+        for (size_t i = 0; i < m->n_rows; i++)
+            m->rows[i].emergency = NAN;
+    }
+    if (logger & DG_LOG_SHIFT)
+        for (size_t i = 0; i < m->n_rows; i++)
+            m->rows[i].t_s += 1.7e9;
+    if ((logger & DG_LOG_REPEAT) && m->n_rows + 2 > m->cap_rows) {
+        bc_measured_row *nr = realloc(m->rows, (m->n_rows + 2) * sizeof *nr);
+        if (!nr)
+            return -ENOMEM;
+        m->rows = nr;
+        m->cap_rows = m->n_rows + 2;
+    }
+    if (logger & DG_LOG_REPEAT) {
+        /* a stamp repeated in the middle (a logger writing one sample
+         * twice) and at the last sample */
+        size_t mid = m->n_rows / 2;
+        memmove(&m->rows[mid + 1], &m->rows[mid], (m->n_rows - mid) * sizeof *m->rows);
+        m->n_rows++;
+        m->rows[m->n_rows] = m->rows[m->n_rows - 1];
+        m->n_rows++;
+    }
+    return 0;
+}
+
+int dg_case_run_logged(const bc_train *truth, const bc_train *base, bc_brake_mode mode,
+                       double demand, double v0_kmh, uint64_t seed, int noisy, int logger,
+                       bc_dg_run *ret)
+{
+    bc_dg_synth p;
+    bc_dg_synth_default(&p);
+    p.mode = mode;
+    p.demand = demand;
+    p.v0_mps = v0_kmh / 3.6;
+    p.seed = seed;
+    if (!noisy)
+        memset(&p.noise, 0, sizeof p.noise);
+    bc_measured_run m;
+    int rc = bc_dg_synth_run(truth, &p, &m);
+    if (rc < 0)
+        return rc;
+    bc_rng rng;
+    bc_rng_seed(&rng, seed ^ 0x5eed);
+    if (m.n_meta < BC_MEASURED_MAX_META) {
+        bc_measured_meta *x = &m.meta[m.n_meta++];
+        snprintf(x->key, sizeof x->key, "braking");
+        snprintf(x->value, sizeof x->value, "%s",
+                 mode == BC_BRAKE_EMERGENCY ? "emergency" : "service");
+    }
+    rc = log_rows(&m, logger, &rng);
+    if (rc < 0) {
+        bc_measured_run_free(&m);
+        return rc;
+    }
+    char err[BC_MEASURED_ERR_MAX];
+    if (logger & DG_LOG_CSV) {
+        size_t len = 0;
+        char *text = logger_text(&m, &len);
+        bc_measured_run_free(&m);
+        if (!text)
+            return -ENOMEM;
+        rc = bc_measured_run_parse(text, len, "logged.csv", &m, err, sizeof err);
+        free(text);
+        if (rc < 0)
+            return rc;
+    }
+    rc = bc_dg_run_from_measured_model(&m, "logged", base, 0.01, ret, err, sizeof err);
+    bc_measured_run_free(&m);
+    return rc;
+}
+
 int dg_case_make(const bc_train *base, const dg_case *c, dg_case_runs *ret)
 {
     memset(ret, 0, sizeof *ret);
@@ -57,13 +196,40 @@ int dg_case_make(const bc_train *base, const dg_case *c, dg_case_runs *ret)
         const bc_dg_effect_param *p = &defs[c->effect[k]].params[c->param[k]];
         *(double *)(void *)((char *)&fx + p->offset) = c->value[k];
     }
+    if (c->clean)
+        ret->mass_factor = ret->davis_factor = 1.0;
+    fx.davis_delta_a_n = c->extra.davis_delta_a_n;
+    fx.davis_delta_b_n_per_mps = c->extra.davis_delta_b_n_per_mps;
+    fx.davis_delta_c_n_per_mps2 = c->extra.davis_delta_c_n_per_mps2;
+    memcpy(fx.friction_shape, c->extra.friction_shape, sizeof fx.friction_shape);
+    memcpy(fx.adhesion_shape, c->extra.adhesion_shape, sizeof fx.adhesion_shape);
     ret->truth = malloc(sizeof *ret->truth);
-    if (!ret->truth)
+    bc_train *run_truth = malloc(sizeof *run_truth);
+    if (!ret->truth || !run_truth) {
+        free(ret->truth);
+        free(run_truth);
+        ret->truth = NULL;
         return -ENOMEM;
+    }
     int rc = bc_dg_train_apply(base, ret->mass_factor, ret->davis_factor, &fx, ret->truth);
-    for (int i = 0; rc == 0 && i < DG_CASE_RUNS; i++)
-        rc = dg_case_run(ret->truth, train_runs[i].mode, train_runs[i].demand, train_runs[i].v0_kmh,
-                         c->seed * 16 + (uint64_t)i, 1, 1, &ret->train[i]);
+    for (int i = 0; rc == 0 && i < DG_CASE_RUNS; i++) {
+        const bc_train *tr = ret->truth;
+        if (c->vary && c->n_hidden > 0) { /* the effect changes from run to run */
+            bc_effects fv = fx;
+            const bc_dg_effect_param *p = &defs[c->effect[0]].params[c->param[0]];
+            *(double *)(void *)((char *)&fv + p->offset) = c->value[0] + i * c->vary_step;
+            rc = bc_dg_train_apply(base, ret->mass_factor, ret->davis_factor, &fv, run_truth);
+            tr = run_truth;
+        }
+        if (rc == 0 && c->logger)
+            rc = dg_case_run_logged(tr, base, train_runs[i].mode, train_runs[i].demand,
+                                    train_runs[i].v0_kmh, c->seed * 16 + (uint64_t)i, !c->clean,
+                                    c->logger, &ret->train[i]);
+        else if (rc == 0)
+            rc = dg_case_run(tr, train_runs[i].mode, train_runs[i].demand, train_runs[i].v0_kmh,
+                             c->seed * 16 + (uint64_t)i, !c->clean, 1, &ret->train[i]);
+    }
+    free(run_truth);
     for (int i = 0; rc == 0 && i < DG_CASE_HELD_OUT; i++) {
         rc = dg_case_run(ret->truth, held_runs[i].mode, held_runs[i].demand, held_runs[i].v0_kmh,
                          c->seed * 16 + 8 + (uint64_t)i, 1, 1, &ret->held[i]);

@@ -13,12 +13,27 @@
 #define DG_CASE_HELD_OUT 2
 #define DG_CASE_MAX_HIDDEN 2
 
+/* How the training runs are written (dg_case.logger, bits): as loggers
+ * do, each read back through the measured-run reader. */
+enum {
+    DG_LOG_SHIFT = 1,        /* epoch time origin (t + 1.7e9 s) */
+    DG_LOG_REPEAT = 2,       /* the last stamp repeated, and one in the middle */
+    DG_LOG_JITTER = 4,       /* stamps jittered by +-20 % of the step, 10 % of rows dropped */
+    DG_LOG_NO_EMERGENCY = 8, /* no emergency column: braking= metadata instead */
+    DG_LOG_CSV = 16,         /* written as text with ';', units and NaN cells, and parsed */
+};
+
 typedef struct dg_case {
     int n_hidden;
     int effect[DG_CASE_MAX_HIDDEN]; /* effect index */
     int param[DG_CASE_MAX_HIDDEN];  /* which parameter of it is set */
     double value[DG_CASE_MAX_HIDDEN];
     uint64_t seed;
+    int logger;       /* DG_LOG_* bits: 0 the runs as synth writes them */
+    int clean;        /* no noise and no nuisance mismatch: runs of the model itself */
+    bc_effects extra; /* generic terms outside the library added to the truth */
+    int vary;         /* hidden effect 0 takes value[0] + k vary_step in training run k */
+    double vary_step;
 } dg_case;
 
 /* The runs of a case: training runs (noisy), held-out runs noisy and the
@@ -36,6 +51,13 @@ typedef struct dg_case_runs {
  * reduced to a bc_dg_run; noisy 0: no noise; pressure 0: no p_bc_bar. */
 int dg_case_run(const bc_train *truth, bc_brake_mode mode, double demand, double v0_kmh,
                 uint64_t seed, int noisy, int pressure, bc_dg_run *ret);
+
+/* The same written as a logger would (DG_LOG_* bits) and read back against
+ * the model `base` (whose onset lead places a command found from the
+ * onset); the reading errors are returned. */
+int dg_case_run_logged(const bc_train *truth, const bc_train *base, bc_brake_mode mode,
+                       double demand, double v0_kmh, uint64_t seed, int noisy, int logger,
+                       bc_dg_run *ret);
 
 int dg_case_make(const bc_train *base, const dg_case *c, dg_case_runs *ret);
 void dg_case_runs_free(dg_case_runs *r);

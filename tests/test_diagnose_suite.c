@@ -24,7 +24,7 @@
 #include "dg_cases.h"
 #include "io/train_file.h"
 
-#define MAX_CASES 160
+#define MAX_CASES 200
 #define THREADS 2
 
 typedef struct outcome {
@@ -36,9 +36,11 @@ typedef struct outcome {
     double held_before, held_after;             /* noise-free truth */
     double held_noisy_before, held_noisy_after; /* measured */
     size_t held_n;
-    double lb_p;  /* whiteness p-value of the final model's innovations */
-    int segs;     /* segments the final model leaves */
+    double lb_p; /* whiteness p-value of the final model's innovations */
+    int segs;    /* segments the final model leaves */
     char reason[256];
+    int discovered, driver; /* a shape found outside the library, its driver */
+    int varies;             /* the first named effect varies between runs */
 } outcome;
 
 static bc_train base;
@@ -108,6 +110,9 @@ static void run_case(int i)
         o->lb_p = res->adequacy.p_value;
         o->segs = res->adequacy.segments;
         snprintf(o->reason, sizeof o->reason, "%s", res->reason);
+        o->discovered = res->discovery.found;
+        o->driver = res->discovery.driver;
+        o->varies = res->n_variations > 0 && res->variation[0].varies;
         memcpy(o->named, res->named, sizeof o->named);
         const bc_dg_effect_def *defs = bc_dg_effect_defs();
         for (int k = 0; k < cases[i].n_hidden; k++) {
@@ -217,6 +222,50 @@ int main(void)
             add(2, pairs[k].a, 0, pairs[k].va, pairs[k].b, 0, pairs[k].vb,
                 50000 + 10 * (uint64_t)k + s);
 
+    /* singles written as loggers write them (docs/diagnose.md "Proof"):
+     * epoch time, repeated stamps, ';' text with units and NaN, or jittered
+     * stamps with dropped rows and no emergency column */
+    int first_logged = n_cases;
+    for (size_t e = 0; e < sizeof single / sizeof single[0]; e++) {
+        for (uint64_t s = 1; s <= 2; s++) {
+            int i = add(1, single[e].name, single[e].param, single[e].v[1], NULL, 0, 0,
+                        70000 + 10 * e + s);
+            cases[i].logger = s == 1 ? DG_LOG_SHIFT | DG_LOG_REPEAT | DG_LOG_CSV
+                                     : DG_LOG_JITTER | DG_LOG_NO_EMERGENCY | DG_LOG_CSV;
+        }
+    }
+    /* effects outside the library: a friction-speed shape, an adhesion
+     * that falls with speed, an extra aerodynamic drag */
+    int first_outside = n_cases;
+    for (uint64_t s = 1; s <= 2; s++) {
+        static const double fs[BC_EFFECTS_SHAPE_KNOTS] = {0.10, 0.05, -0.05, -0.15, -0.2,
+                                                          -0.2, -0.2, -0.2,  -0.2};
+        static const double as[BC_EFFECTS_SHAPE_KNOTS] = {-0.2,  -0.45, -0.6,  -0.7, -0.75,
+                                                          -0.75, -0.75, -0.75, -0.75};
+        int i = add(0, NULL, 0, 0, NULL, 0, 0, 80000 + s);
+        memcpy(cases[i].extra.friction_shape, fs, sizeof fs);
+        i = add(0, NULL, 0, 0, NULL, 0, 0, 80010 + s);
+        memcpy(cases[i].extra.adhesion_shape, as, sizeof as);
+        i = add(0, NULL, 0, 0, NULL, 0, 0, 80020 + s);
+        cases[i].extra.davis_delta_c_n_per_mps2 = 15.0;
+    }
+    /* effects that change between runs: shoes heating through the
+     * campaign, a valve losing pressure more from run to run */
+    int first_vary = n_cases;
+    for (uint64_t s = 1; s <= 2; s++) {
+        int i = add(1, "friction_fade", 0, 0.05, NULL, 0, 0, 85000 + s);
+        cases[i].vary = 1;
+        cases[i].vary_step = 0.05;
+        i = add(1, "pressure_shortfall", 0, 0.05, NULL, 0, 0, 85010 + s);
+        cases[i].vary = 1;
+        cases[i].vary_step = 0.06;
+    }
+    /* clean runs of the model itself (no noise, no nuisance mismatch) */
+    int first_clean = n_cases;
+    for (uint64_t s = 1; s <= 4; s++) {
+        int i = add(0, NULL, 0, 0, NULL, 0, 0, 87000 + s);
+        cases[i].clean = 1;
+    }
     pthread_t th[THREADS];
     for (int k = 0; k < THREADS; k++)
         pthread_create(&th[k], NULL, worker, NULL);
@@ -246,8 +295,8 @@ int main(void)
                defs[c->effect[0]].name, defs[c->effect[0]].params[c->param[0]].key, c->value[0],
                (unsigned long long)c->seed,
                o->rc ? "ERROR" : bc_dg_verdict_name((bc_dg_verdict)o->verdict),
-               o->n_named ? defs[o->named[0]].name : "-", o->fitted[0], 100 * rel, o->lb_p,
-               o->segs, o->reason);
+               o->n_named ? defs[o->named[0]].name : "-", o->fitted[0], 100 * rel, o->lb_p, o->segs,
+               o->reason);
     }
     int false_named = 0, n_null = first_pair - first_null;
     for (int i = first_null; i < first_pair; i++) {
@@ -260,7 +309,7 @@ int main(void)
         }
     }
     int both = 0, n_pair = n_cases - first_pair;
-    for (int i = first_pair; i < n_cases; i++) {
+    for (int i = first_pair; i < first_logged; i++) {
         const outcome *o = &results[i];
         const dg_case *c = &cases[i];
         int ok = o->rc == 0 && has(o, c->effect[0]) && has(o, c->effect[1]);
@@ -291,6 +340,71 @@ int main(void)
     fail |= !(median <= 0.10);
     fail |= !(red >= 0.80);
     fail |= !(p_both >= 0.80);
+
+    /* the cases of issue 13 (docs/diagnose.md "Proof") */
+    int read_fail = 0, logged_ok = 0, n_logged = first_outside - first_logged;
+    for (int i = first_logged; i < first_outside; i++) {
+        const outcome *o = &results[i];
+        const dg_case *c = &cases[i];
+        int ok = o->rc == 0 && o->verdict == BC_DG_NAMED && o->n_named == 1 &&
+                 o->named[0] == c->effect[0];
+        read_fail += o->rc != 0;
+        logged_ok += ok;
+        printf("logged %-20s %-14s = %-8g logger %2d -> %s %s%s\n", defs[c->effect[0]].name,
+               defs[c->effect[0]].params[c->param[0]].key, c->value[0], c->logger,
+               o->rc ? "ERROR" : bc_dg_verdict_name((bc_dg_verdict)o->verdict),
+               o->n_named ? defs[o->named[0]].name : "-", o->n_named > 1 ? " (+more)" : "");
+    }
+    static const char *const outside_name[] = {
+        "friction-speed shape", "adhesion falling with speed", "extra aerodynamic drag"};
+    int outside_ok = 0, n_outside = first_vary - first_outside;
+    for (int i = first_outside; i < first_vary; i++) {
+        const outcome *o = &results[i];
+        int kind = (i - first_outside) % 3;
+        int drag_named = kind == 2 && o->verdict == BC_DG_NAMED && o->n_named == 1 &&
+                         o->named[0] == bc_dg_effect_find("running_resistance");
+        int ok = o->rc == 0 && (o->verdict == BC_DG_PARTIAL ||
+                                (o->discovered && o->driver == BC_DG_DRIVER_SPEED) || drag_named);
+        outside_ok += ok;
+        printf("outside %-28s -> %s, discovered %s%s\n", outside_name[kind],
+               o->rc ? "ERROR" : bc_dg_verdict_name((bc_dg_verdict)o->verdict),
+               o->discovered ? bc_dg_driver_name(o->driver) : "-", ok ? "" : "  <- miss");
+    }
+    int vary_ok = 0, n_vary = first_clean - first_vary;
+    for (int i = first_vary; i < first_clean; i++) {
+        const outcome *o = &results[i];
+        int ok = o->rc == 0 && has(o, cases[i].effect[0]) && o->named[0] == cases[i].effect[0] &&
+                 o->varies;
+        vary_ok += ok;
+        printf("varying %-20s from %g by %g per run -> %s %s, varies %d%s\n",
+               defs[cases[i].effect[0]].name, cases[i].value[0], cases[i].vary_step,
+               o->rc ? "ERROR" : bc_dg_verdict_name((bc_dg_verdict)o->verdict),
+               o->n_named ? defs[o->named[0]].name : "-", o->varies, ok ? "" : "  <- miss");
+    }
+    int clean_named = 0, n_clean = n_cases - first_clean;
+    for (int i = first_clean; i < n_cases; i++) {
+        const outcome *o = &results[i];
+        clean_named += o->rc != 0 || o->verdict != BC_DG_NONE;
+        if (o->rc != 0 || o->verdict != BC_DG_NONE)
+            printf("clean seed %llu -> %s\n", (unsigned long long)cases[i].seed,
+                   o->rc ? "ERROR" : bc_dg_verdict_name((bc_dg_verdict)o->verdict));
+    }
+    double p_single_all = (double)(correct + logged_ok) / (n_single + n_logged);
+    printf("logged runs read: %d / %d cases failed to read (required 0)\n", read_fail, n_logged);
+    printf("single effects named exactly, logged runs included: %d / %d = %.3f (required >= "
+           "0.90)\n",
+           correct + logged_ok, n_single + n_logged, p_single_all);
+    printf("effect-free and clean cases named: %d / %d (required 0)\n", false_named + clean_named,
+           n_null + n_clean);
+    printf("outside the library partial or discovered with the right driver: %d / %d = %.3f "
+           "(required >= 0.75)\n",
+           outside_ok, n_outside, (double)outside_ok / n_outside);
+    printf("varying effects flagged: %d / %d (required all)\n", vary_ok, n_vary);
+    fail |= read_fail != 0;
+    fail |= !(p_single_all >= 0.90);
+    fail |= false_named + clean_named != 0;
+    fail |= !((double)outside_ok / n_outside >= 0.75);
+    fail |= vary_ok != n_vary;
     puts(fail ? "FAIL" : "PASS");
     return fail;
 }
