@@ -152,6 +152,12 @@ assert g1["rms_speed_mps"] < 0.5 * g0["rms_speed_mps"], (g0, g1)
 sh = d["model_out"]["train"]["effects"]["friction_speed_shape"]
 assert sh["d_80_kmh"] < -0.1 and sh["d_0_kmh"] > 0.03, sh
 ' "$TMP/out"; then ok "friction-speed shape discovered with speed as driver, added, gap halved"; else bad "discovery: $(head -c 800 "$TMP/out")"; fi
+if grep -q 'Discovered outside the library' "$TMP/dgfs/report.html" &&
+  grep -q 'against the driver' "$TMP/dgfs/report.html" &&
+  [ "$(grep -c 'Brake command at t_s' "$TMP/dgfs/report.html")" = 5 ] &&
+  grep -q '<h2>Parameters</h2>' "$TMP/dgfs/report.html"; then
+  ok "report: the command per run, the parameter table, the residual against the driver"
+else bad "report of the discovery lacks a section"; fi
 
 # --- an effect that changes between runs: shoes heating through a
 # campaign, friction loss 0.05, 0.10, ... 0.25 in run order ---
@@ -161,7 +167,7 @@ for spec in "emergency:50 0.05" "emergency:62 0.10" "emergency:75 0.15" "service
   "$BC" synth --train "$ADE" --out-dir "$TMP/var$i" --run "$1" --effect "friction_fade.loss=$2" --seed $((20+i)) > /dev/null
   cp "$TMP/var$i/run-01.csv" "$TMP/campaign-$i.csv"
 done
-expect_exit 0 "diagnose a heating campaign" "$BC" diagnose --train "$ADE" "$TMP"/campaign-[1-5].csv --json
+expect_exit 0 "diagnose a heating campaign" "$BC" diagnose --train "$ADE" "$TMP"/campaign-[1-5].csv --json --out "$TMP/dgvar"
 if py 'import json,sys
 d=json.load(sys.stdin)
 e=[x for x in d["effects"] if x["name"] == "friction_fade"]
@@ -175,6 +181,8 @@ assert all(a < b for a, b in zip(vals, vals[1:])), vals
 assert all(p["ci95"][0] <= p["value"] <= p["ci95"][1] for p in v["per_run"])
 assert v["correlation"]["run_order"] > 0.9, v["correlation"]
 ' < "$TMP/out"; then ok "friction loss varies between runs, rising with run order"; else bad "campaign: $(head -c 800 "$TMP/out")"; fi
+if grep -q 'friction_fade.loss per run (varies between runs' "$TMP/dgvar/report.html"; then
+  ok "report: the per-run values of the varying effect"; else bad "report lacks the per-run chart"; fi
 
 # --- summary mode: the published ADE 19 emergency runs (docs/diagnose.md) ---
 SUM="$SRC/sim-feeds/measured/ade19-emergency-summary.csv"

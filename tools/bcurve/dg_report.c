@@ -469,6 +469,8 @@ static void scores_chart(FILE *f, const bc_dg_result *r)
 #undef SX
 }
 
+static void command_line(FILE *f, const bc_dg_run *r, const bc_dg_adequacy *a);
+
 /* Measured deceleration: the column where measured, else from the speed. */
 static void decel_measured(const bc_dg_run *r, double *out)
 {
@@ -523,6 +525,7 @@ static int run_section(FILE *f, FILE *csv, const bc_dg_result *res, int i, const
         bc_args_xml_text(f, r->name);
         fprintf(f, " (%s, demand %.2f, %.1f km/h)</h3>\n", brake_name(r), r->demand,
                 r->v0_mps * 3.6);
+        command_line(f, r, &res->adequacy_run[i]);
         series sp[3] = {{r->t_s, r->v_mps, r->n, "#000", "measured", 0},
                         {r->t_s, sb.v_mps, r->n, "#c33", "model before", 1},
                         {r->t_s, sa.v_mps, r->n, "#27c", "model after", 0}};
@@ -540,6 +543,170 @@ static int run_section(FILE *f, FILE *csv, const bc_dg_result *res, int i, const
     bc_dg_sim_free(&sb);
     bc_dg_sim_free(&sa);
     free(buf);
+    return rc;
+}
+
+/* ---- report additions of issue 13 (command, parameters, discovery,
+ * variation): kept apart from the charts above ---- */
+
+/* Where the run's command was found, and its residual test. */
+static void command_line(FILE *f, const bc_dg_run *r, const bc_dg_adequacy *a)
+{
+    fprintf(f, "<p>Brake command at t_s = %.3f s in the file: ", r->command_time_s);
+    bc_args_xml_text(f, r->command_source);
+    fprintf(f, ". Residuals of the final model: %s", a->structured ? "<b>structured</b>" : "noise");
+    if (a->tested)
+        fprintf(f, " (Ljung-Box Q = %.1f, %d dof, p = %.3g; %d segment(s) left)", a->statistic,
+                a->dof, a->p_value, a->segments);
+    fprintf(f, ".</p>\n");
+}
+
+static void param_row(FILE *f, const char *name, double v, double lo, double hi, int at_bound)
+{
+    fprintf(f, "<tr><td>");
+    bc_args_xml_text(f, name);
+    fprintf(f, "</td><td>%.5g</td><td>[%.5g, %.5g]</td><td>%s</td></tr>\n", v, lo, hi,
+            at_bound ? "<b>at bound</b>" : "");
+}
+
+/* The parameters of the final model with their intervals and bounds. */
+static void params_table(FILE *f, const bc_dg_result *r, const bc_dg_run *runs, int n_runs)
+{
+    const bc_dg_effect_def *d = bc_dg_effect_defs();
+    fprintf(f, "<h2>Parameters</h2>\n<table border=\"1\" cellpadding=\"3\" "
+               "style=\"border-collapse:collapse\">\n<tr><th>parameter</th><th>value</th>"
+               "<th>95 %% interval (effects: when added; nuisances: bounds)</th><th></th></tr>\n");
+    param_row(f, "mass_factor", r->final.mass_factor, 0.97, 1.03, r->mass_at_bound);
+    param_row(f, "davis_factor", r->final.davis_factor, 0.8, 1.2, r->davis_at_bound);
+    for (int i = 0; i < n_runs; i++) {
+        if (runs[i].n == 0)
+            continue;
+        char name[BC_DG_NAME_MAX + 16];
+        snprintf(name, sizeof name, "dv0_mps[%s]", runs[i].name);
+        param_row(f, name, r->final.dv0_mps[i], -1.0, 1.0, r->dv0_at_bound[i]);
+    }
+    for (int k = 0; k < r->n_named; k++) {
+        const bc_dg_effect_def *e = &d[r->named[k]];
+        const bc_dg_candidate *c = named_candidate(r, r->named[k]);
+        for (int j = 0; c && j < e->n_params; j++) {
+            char name[96];
+            snprintf(name, sizeof name, "%s.%s", e->name, e->params[j].key);
+            double v = *(const double *)(const void *)((const char *)&r->final.effects +
+                                                       e->params[j].offset);
+            param_row(f, name, v, c->ci_lo[j], c->ci_hi[j],
+                      v <= e->params[j].lo || v >= e->params[j].hi);
+        }
+    }
+    fprintf(f, "</table>\n");
+}
+
+/* Per-run values of the effects that were tested for variation. */
+static void variation_charts(FILE *f, const bc_dg_result *r, const bc_dg_run *runs, int n_runs)
+{
+    const bc_dg_effect_def *d = bc_dg_effect_defs();
+    for (int k = 0; k < r->n_variations; k++) {
+        const bc_dg_variation *v = &r->variation[k];
+        if (!v->tested)
+            continue;
+        double x[BC_DG_MAX_RUNS], y[BC_DG_MAX_RUNS], lo[BC_DG_MAX_RUNS], hi[BC_DG_MAX_RUNS];
+        size_t n = 0;
+        for (int i = 0; i < n_runs; i++) {
+            if (runs[i].n == 0)
+                continue;
+            x[n] = i + 1;
+            y[n] = v->value[i];
+            lo[n] = v->ci_lo[i];
+            hi[n] = v->ci_hi[i];
+            n++;
+        }
+        char title[200];
+        snprintf(title, sizeof title,
+                 "%s.%s per run (%s between runs: delta BIC %.1f; correlation with run order "
+                 "%.2f)",
+                 d[v->effect].name, d[v->effect].params[v->param].key,
+                 v->varies ? "varies" : "does not vary", v->delta_bic, v->r_order);
+        series sv[3] = {{x, y, n, "#000", "per run", 0},
+                        {x, lo, n, "#888", "95 % low", 1},
+                        {x, hi, n, "#888", "95 % high", 1}};
+        chart(f, title, "run (order given)", d[v->effect].params[v->param].key, sv, 3, NULL, 0);
+    }
+}
+
+/* The deceleration residual of the model with the library effects against
+ * the discovered driver, one line per run. */
+static int discovery_chart(FILE *f, const bc_dg_result *r, const bc_dg_run *runs, int n_runs,
+                           const bc_train *after, double dt_s)
+{
+    const bc_dg_discovery *dz = &r->discovery;
+    if (!dz->found)
+        return 0;
+    bc_train *lib = malloc(sizeof *lib);
+    if (!lib)
+        return -ENOMEM;
+    *lib = *after;
+    memset(lib->effects.friction_shape, 0, sizeof lib->effects.friction_shape);
+    int rc = 0;
+    series sr[BC_DG_MAX_RUNS];
+    double *bufs[BC_DG_MAX_RUNS] = {NULL};
+    static const char *const colors[] = {"#000", "#c33", "#27c", "#2a7", "#a5c", "#c80"};
+    int ns = 0;
+    bc_dg_work w = {NULL, 0, 0};
+    for (int i = 0; i < n_runs && rc == 0; i++) {
+        const bc_dg_run *run = &runs[i];
+        if (run->n == 0)
+            continue;
+        bc_dg_sim sm;
+        double *b = malloc(3 * run->n * sizeof *b);
+        rc = b ? bc_dg_sim_alloc(run, &sm) : -ENOMEM;
+        if (rc < 0) {
+            free(b);
+            break;
+        }
+        rc = bc_dg_simulate(lib, run, run->v0_mps + r->final.dv0_mps[i], dt_s, &w, &sm);
+        double *am = b, *xs = b + run->n, *ys = b + 2 * run->n;
+        decel_measured(run, am);
+        for (size_t k = 0; rc == 0 && k < run->n; k++) {
+            double x = NAN;
+            if (run->t_s[k] >= 0.0 && run->v_mps[k] > 1.0) {
+                if (dz->driver == BC_DG_DRIVER_SPEED)
+                    x = run->v_mps[k] * 3.6;
+                else if (dz->driver == BC_DG_DRIVER_PRESSURE)
+                    x = run->has_p_bc ? run->p_bc_bar[k] : sm.p_bc_bar[k];
+                else if (dz->driver == BC_DG_DRIVER_ENERGY)
+                    x = 0.5 * (run->v0_mps * run->v0_mps - run->v_mps[k] * run->v_mps[k]);
+                else
+                    x = run->t_s[k];
+            }
+            xs[k] = x;
+            ys[k] = am[k] + sm.a_mps2[k];
+        }
+        bc_dg_sim_free(&sm);
+        bufs[ns] = b;
+        sr[ns] = (series){xs, ys, run->n, colors[ns % 6], run->name, 0};
+        ns++;
+    }
+    bc_dg_work_free(&w);
+    if (rc == 0) {
+        char xl[64];
+        snprintf(xl, sizeof xl, "%s [%s]", bc_dg_driver_name(dz->driver),
+                 bc_dg_driver_unit(dz->driver));
+        fprintf(f, "<h2>Discovered outside the library</h2>\n<p>");
+        bc_args_xml_text(f, dz->description);
+        fprintf(f, " (delta BIC %.1f%s)</p>\n", dz->delta_bic,
+                dz->term_added ? "; added to the model as friction_speed_shape" : "");
+        chart(f,
+              "Deceleration residual (measured - model with the library effects) against "
+              "the driver",
+              xl, "d(-a) [m/s^2]", sr, ns, NULL, 0);
+        fprintf(f, "<p>Knots (relative brake-force deviation, 95 %%):");
+        for (int k = 0; k < dz->n_knots; k++)
+            fprintf(f, " %.3g %s: %+.3f [%+.3f, %+.3f];", dz->knot_x[k],
+                    bc_dg_driver_unit(dz->driver), dz->value[k], dz->ci_lo[k], dz->ci_hi[k]);
+        fprintf(f, "</p>\n");
+    }
+    for (int k = 0; k < ns; k++)
+        free(bufs[k]);
+    free(lib);
     return rc;
 }
 
@@ -587,7 +754,9 @@ int bc__dg_report_files(const char *dir, json_t *doc, const bc_dg_result *r, con
             r->gap_after.rms_speed_mps, r->gap_before.stop_distance_error_m,
             r->gap_after.stop_distance_error_m);
     scores_chart(f, r);
-    int rc = 0;
+    params_table(f, r, runs, n_runs);
+    variation_charts(f, r, runs, n_runs);
+    int rc = discovery_chart(f, r, runs, n_runs, after, dt_s);
     for (int i = 0; i < n_runs && rc == 0; i++) {
         if (runs[i].n > 0)
             rc = run_section(f, csv, r, i, &runs[i], before, after, dt_s);
