@@ -24,8 +24,9 @@ static const struct {
                               {BC_BRAKE_SERVICE, 0.6, 45.0}},
   held_runs[DG_CASE_HELD_OUT] = {{BC_BRAKE_EMERGENCY, 1.0, 68.0}, {BC_BRAKE_SERVICE, 0.8, 58.0}};
 
-int dg_case_run(const bc_train *truth, bc_brake_mode mode, double demand, double v0_kmh,
-                uint64_t seed, int noisy, int pressure, bc_dg_run *ret)
+/* The synthetic measured run of a case run. */
+static int synth_run(const bc_train *truth, bc_brake_mode mode, double demand, double v0_kmh,
+                     uint64_t seed, int noisy, int pressure, bc_measured_run *ret)
 {
     bc_dg_synth p;
     bc_dg_synth_default(&p);
@@ -36,8 +37,14 @@ int dg_case_run(const bc_train *truth, bc_brake_mode mode, double demand, double
     p.pressure = pressure;
     if (!noisy)
         memset(&p.noise, 0, sizeof p.noise);
+    return bc_dg_synth_run(truth, &p, ret);
+}
+
+int dg_case_run(const bc_train *truth, bc_brake_mode mode, double demand, double v0_kmh,
+                uint64_t seed, int noisy, int pressure, bc_dg_run *ret)
+{
     bc_measured_run m;
-    int rc = bc_dg_synth_run(truth, &p, &m);
+    int rc = synth_run(truth, mode, demand, v0_kmh, seed, noisy, pressure, &m);
     if (rc < 0)
         return rc;
     char err[BC_DG_ERR_MAX];
@@ -139,16 +146,8 @@ int dg_case_run_logged(const bc_train *truth, const bc_train *base, bc_brake_mod
                        double demand, double v0_kmh, uint64_t seed, int noisy, int logger,
                        bc_dg_run *ret)
 {
-    bc_dg_synth p;
-    bc_dg_synth_default(&p);
-    p.mode = mode;
-    p.demand = demand;
-    p.v0_mps = v0_kmh / 3.6;
-    p.seed = seed;
-    if (!noisy)
-        memset(&p.noise, 0, sizeof p.noise);
     bc_measured_run m;
-    int rc = bc_dg_synth_run(truth, &p, &m);
+    int rc = synth_run(truth, mode, demand, v0_kmh, seed, noisy, 1, &m);
     if (rc < 0)
         return rc;
     bc_rng rng;

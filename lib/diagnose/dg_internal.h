@@ -65,6 +65,9 @@ void bc__dg_ctx_free(bc__dg_ctx *c);
  * residual blocks. */
 void bc__dg_ctx_setup(bc__dg_ctx *c, const bc__dg_model *model, const int *active);
 
+/* Whiten with the noise of fit (its phi and sigma per quantity). */
+void bc__dg_use_noise(bc__dg_ctx *c, const bc_dg_fit *fit);
+
 /* The effects a theta of the current model stands for. */
 void bc__dg_effects_at(const bc__dg_ctx *c, const double *theta, bc_effects *ret);
 

@@ -194,20 +194,28 @@ static int model_lead(const bc_train *t, bc_brake_mode mode, double demand, doub
     return rc;
 }
 
-/* Speed of the rows at time tc (interpolated between measured speeds). */
-static double speed_at(const bc_measured_run *m, double tc)
+/* The rows around time tc with column col measured: *a the last at or
+ * before it, *b the first at or after it (n_rows: none). */
+static void bracket(const bc_measured_run *m, bc_measured_col col, double tc, size_t *a, size_t *b)
 {
-    size_t a = m->n_rows, b = m->n_rows;
+    *a = *b = m->n_rows;
     for (size_t i = 0; i < m->n_rows; i++) {
-        if (isnan(m->rows[i].v_mps))
+        if (isnan(bc_measured_get(&m->rows[i], col)))
             continue;
         if (m->rows[i].t_s <= tc)
-            a = i;
+            *a = i;
         if (m->rows[i].t_s >= tc) {
-            b = i;
+            *b = i;
             break;
         }
     }
+}
+
+/* Speed of the rows at time tc (interpolated between measured speeds). */
+static double speed_at(const bc_measured_run *m, double tc)
+{
+    size_t a, b;
+    bracket(m, BC_MEASURED_V_MPS, tc, &a, &b);
     if (a < m->n_rows && b < m->n_rows && m->rows[b].t_s > m->rows[a].t_s) {
         double u = (tc - m->rows[a].t_s) / (m->rows[b].t_s - m->rows[a].t_s);
         return m->rows[a].v_mps + u * (m->rows[b].v_mps - m->rows[a].v_mps);
@@ -386,17 +394,8 @@ static int reduce(const bc_measured_row *rows, size_t n_rows, const char *name, 
  * distances, extrapolated with the speed v0 before the first. */
 static double distance_at(const bc_measured_run *m, double tc, double v0)
 {
-    size_t a = m->n_rows, b = m->n_rows;
-    for (size_t i = 0; i < m->n_rows; i++) {
-        if (isnan(m->rows[i].s_m))
-            continue;
-        if (m->rows[i].t_s <= tc)
-            a = i;
-        if (m->rows[i].t_s >= tc) {
-            b = i;
-            break;
-        }
-    }
+    size_t a, b;
+    bracket(m, BC_MEASURED_S_M, tc, &a, &b);
     if (a < m->n_rows && b < m->n_rows)
         return m->rows[b].t_s > m->rows[a].t_s
                    ? m->rows[a].s_m + (tc - m->rows[a].t_s) / (m->rows[b].t_s - m->rows[a].t_s) *

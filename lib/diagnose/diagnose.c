@@ -103,11 +103,7 @@ static int fit_candidate(bc__dg_ctx *c, const bc__dg_model *cur, const bc_dg_fit
     bc__dg_model m = *cur;
     m.effect[m.n_effects++] = e;
     bc__dg_ctx_setup(c, &m, active);
-    for (int q = 0; q < BC_DG_NQ; q++) {
-        c->phi[q] = cur_fit->noise[q].phi;
-        c->sigma[q] = cur_fit->noise[q].used ? cur_fit->noise[q].sigma : 1.0;
-    }
-    c->noise_set = 1;
+    bc__dg_use_noise(c, cur_fit);
     double theta[BC_LM_MAX_PARAMS], best[BC_LM_MAX_PARAMS];
     bc__dg_theta_from_fit(c, cur_fit, theta);
     const int j0 = c->n_params - d->n_params;
@@ -176,11 +172,7 @@ static int held_out_rms(bc__dg_ctx *c, const bc__dg_model *m, const bc_dg_fit *f
         for (int i = 0; i < c->n_runs; i++)
             active[i] = i != out;
         bc__dg_ctx_setup(c, m, active);
-        for (int q = 0; q < BC_DG_NQ; q++) {
-            c->phi[q] = full->noise[q].phi;
-            c->sigma[q] = full->noise[q].used ? full->noise[q].sigma : 1.0;
-        }
-        c->noise_set = 1;
+        bc__dg_use_noise(c, full);
         double theta[BC_LM_MAX_PARAMS];
         bc__dg_theta_from_fit(c, full, theta);
         theta[BC__DG_P_DV0 + out] = 0.0;
@@ -605,11 +597,7 @@ static int adequacy(bc__dg_ctx *c, bc_dg_result *res, const int *all)
     bc__dg_model m = {res->n_named, {0}};
     memcpy(m.effect, res->named, sizeof res->named);
     bc__dg_ctx_setup(c, &m, all);
-    for (int q = 0; q < BC_DG_NQ; q++) {
-        c->phi[q] = res->final.noise[q].phi;
-        c->sigma[q] = res->final.noise[q].used ? res->final.noise[q].sigma : 1.0;
-    }
-    c->noise_set = 1;
+    bc__dg_use_noise(c, &res->final);
     double theta[BC_LM_MAX_PARAMS];
     bc__dg_theta_from_fit(c, &res->final, theta);
     int rc = bc__dg_adequacy(c, theta, &res->final, res);
@@ -757,11 +745,7 @@ static int variation(bc__dg_ctx *c, bc_dg_result *res)
             int active[BC_DG_MAX_RUNS] = {0};
             active[i] = 1;
             bc__dg_ctx_setup(c, &m, active);
-            for (int q = 0; q < BC_DG_NQ; q++) {
-                c->phi[q] = res->final.noise[q].phi;
-                c->sigma[q] = res->final.noise[q].used ? res->final.noise[q].sigma : 1.0;
-            }
-            c->noise_set = 1;
+            bc__dg_use_noise(c, &res->final);
             double theta[BC_LM_MAX_PARAMS];
             bc__dg_theta_from_fit(c, &res->final, theta);
             double shared = theta[j], f_shared;

@@ -190,6 +190,15 @@ void bc__dg_ctx_setup(bc__dg_ctx *c, const bc__dg_model *model, const int *activ
     c->built_valid = 0;
 }
 
+void bc__dg_use_noise(bc__dg_ctx *c, const bc_dg_fit *fit)
+{
+    for (int q = 0; q < BC_DG_NQ; q++) {
+        c->phi[q] = fit->noise[q].phi;
+        c->sigma[q] = fit->noise[q].used ? fit->noise[q].sigma : 1.0;
+    }
+    c->noise_set = 1;
+}
+
 void bc__dg_effects_at(const bc__dg_ctx *c, const double *theta, bc_effects *ret)
 {
     const bc_dg_effect_def *defs = bc_dg_effect_defs();

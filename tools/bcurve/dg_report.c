@@ -14,6 +14,15 @@ static json_t *num(double v)
     return isfinite(v) ? json_real(v) : json_null();
 }
 
+/* [lo, hi] as a JSON array. */
+static json_t *interval(double lo, double hi)
+{
+    json_t *a = json_array();
+    json_array_append_new(a, num(lo));
+    json_array_append_new(a, num(hi));
+    return a;
+}
+
 static const char *brake_name(const bc_dg_run *r)
 {
     return r->mode == BC_BRAKE_EMERGENCY ? "emergency" : "service";
@@ -118,13 +127,11 @@ static void variation_json(const bc_dg_result *r, int k, const bc_dg_run *runs, 
     for (int i = 0; i < n_runs; i++) {
         if (runs[i].n == 0)
             continue;
-        json_t *x = json_object(), *ci = json_array();
+        json_t *x = json_object();
         json_object_set_new(x, "run", json_string(runs[i].name));
         json_object_set_new(x, "order", json_integer(i + 1));
         json_object_set_new(x, "value", num(v->value[i]));
-        json_array_append_new(ci, num(v->ci_lo[i]));
-        json_array_append_new(ci, num(v->ci_hi[i]));
-        json_object_set_new(x, "ci95", ci);
+        json_object_set_new(x, "ci95", interval(v->ci_lo[i], v->ci_hi[i]));
         json_array_append_new(pr, x);
     }
     json_object_set_new(o, "per_run", pr);
@@ -149,12 +156,10 @@ static json_t *discovery_json(const bc_dg_discovery *d)
     json_object_set_new(o, "delta_bic", num(d->delta_bic));
     json_object_set_new(o, "bins", json_integer(d->n_bins));
     for (int k = 0; k < d->n_knots; k++) {
-        json_t *x = json_object(), *ci = json_array();
+        json_t *x = json_object();
         json_object_set_new(x, "at", num(d->knot_x[k]));
         json_object_set_new(x, "relative_brake_force_deviation", num(d->value[k]));
-        json_array_append_new(ci, num(d->ci_lo[k]));
-        json_array_append_new(ci, num(d->ci_hi[k]));
-        json_object_set_new(x, "ci95", ci);
+        json_object_set_new(x, "ci95", interval(d->ci_lo[k], d->ci_hi[k]));
         json_array_append_new(knots, x);
     }
     json_object_set_new(o, "knots", knots);
