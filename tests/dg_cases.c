@@ -26,10 +26,16 @@ static const struct {
 
 /* The synthetic measured run of a case run. */
 static int synth_run(const bc_train *truth, bc_brake_mode mode, double demand, double v0_kmh,
-                     uint64_t seed, int noisy, int pressure, bc_measured_run *ret)
+                     uint64_t seed, int noisy, int pressure, double sample_s, bc_measured_run *ret)
 {
     bc_dg_synth p;
     bc_dg_synth_default(&p);
+    if (sample_s > 0.0) {
+        /* finer sampling: the same AR(1) noise per 0.1 s */
+        p.sample_s = sample_s;
+        p.noise.phi_v = pow(p.noise.phi_v, sample_s / 0.1);
+        p.noise.phi_p = pow(p.noise.phi_p, sample_s / 0.1);
+    }
     p.mode = mode;
     p.demand = demand;
     p.v0_mps = v0_kmh / 3.6;
@@ -44,7 +50,7 @@ int dg_case_run(const bc_train *truth, bc_brake_mode mode, double demand, double
                 uint64_t seed, int noisy, int pressure, bc_dg_run *ret)
 {
     bc_measured_run m;
-    int rc = synth_run(truth, mode, demand, v0_kmh, seed, noisy, pressure, &m);
+    int rc = synth_run(truth, mode, demand, v0_kmh, seed, noisy, pressure, 0.0, &m);
     if (rc < 0)
         return rc;
     char err[BC_DG_ERR_MAX];
@@ -98,20 +104,31 @@ static char *logger_text(const bc_measured_run *m, size_t *ret_len)
     return t;
 }
 
+#define JITTER_FINE_S 0.02
+
 /* The logger transformations of m (DG_LOG_* bits, rng for the jitter). */
 static int log_rows(bc_measured_run *m, int logger, bc_rng *rng)
 {
     if (logger & DG_LOG_JITTER) {
-        size_t out = 0;
-        double step = m->n_rows > 1 ? m->rows[1].t_s - m->rows[0].t_s : 0.1;
-        for (size_t i = 0; i < m->n_rows; i++) {
-            int keep_row = i == 0 || m->rows[i].t_s == 0.0 || bc_rng_uniform(rng) >= 0.1;
-            double j = m->rows[i].t_s == 0.0 ? 0.0 : 0.2 * step * (2.0 * bc_rng_uniform(rng) - 1.0);
-            if (!keep_row)
+        /* m is sampled every JITTER_FINE_S: keep the rows nearest to a
+         * 0.1 s grid jittered by +-0.04 s, and drop 10 % of them (an uneven
+         * logger with correct stamps) */
+        size_t out = 0, last = (size_t)-1;
+        for (long k = 0;; k++) {
+            double tn = m->rows[0].t_s + 0.1 * (double)k + 0.04 * (2.0 * bc_rng_uniform(rng) - 1.0);
+            if (tn > m->rows[m->n_rows - 1].t_s)
+                break;
+            long idx = lround((tn - m->rows[0].t_s) / JITTER_FINE_S);
+            if (idx < 0)
+                idx = 0;
+            if ((size_t)idx >= m->n_rows)
+                break;
+            int at_command = fabs(m->rows[idx].t_s) < 0.5 * JITTER_FINE_S;
+            if ((last != (size_t)-1 && (size_t)idx <= last) ||
+                (k > 0 && !at_command && bc_rng_uniform(rng) < 0.1))
                 continue;
-            m->rows[out] = m->rows[i];
-            m->rows[out].t_s += j;
-            out++;
+            m->rows[out++] = m->rows[idx];
+            last = (size_t)idx;
         }
         m->n_rows = out;
     }
@@ -147,7 +164,8 @@ int dg_case_run_logged(const bc_train *truth, const bc_train *base, bc_brake_mod
                        bc_dg_run *ret)
 {
     bc_measured_run m;
-    int rc = synth_run(truth, mode, demand, v0_kmh, seed, noisy, 1, &m);
+    int rc = synth_run(truth, mode, demand, v0_kmh, seed, noisy, 1,
+                       logger & DG_LOG_JITTER ? JITTER_FINE_S : 0.0, &m);
     if (rc < 0)
         return rc;
     bc_rng rng;

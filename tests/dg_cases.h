@@ -18,7 +18,7 @@
 enum {
     DG_LOG_SHIFT = 1,        /* epoch time origin (t + 1.7e9 s) */
     DG_LOG_REPEAT = 2,       /* the last stamp repeated, and one in the middle */
-    DG_LOG_JITTER = 4,       /* stamps jittered by +-20 % of the step, 10 % of rows dropped */
+    DG_LOG_JITTER = 4,       /* uneven steps: 0.1 s +- 0.04 s, 10 % of the rows dropped */
     DG_LOG_NO_EMERGENCY = 8, /* no emergency column: braking= metadata instead */
     DG_LOG_CSV = 16,         /* written as text with ';', units and NaN cells, and parsed */
 };

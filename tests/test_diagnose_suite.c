@@ -308,7 +308,7 @@ int main(void)
                    o->n_named ? defs[o->named[0]].name : "");
         }
     }
-    int both = 0, n_pair = n_cases - first_pair;
+    int both = 0, n_pair = first_logged - first_pair;
     for (int i = first_pair; i < first_logged; i++) {
         const outcome *o = &results[i];
         const dg_case *c = &cases[i];
@@ -366,8 +366,9 @@ int main(void)
         int ok = o->rc == 0 && (o->verdict == BC_DG_PARTIAL ||
                                 (o->discovered && o->driver == BC_DG_DRIVER_SPEED) || drag_named);
         outside_ok += ok;
-        printf("outside %-28s -> %s, discovered %s%s\n", outside_name[kind],
+        printf("outside %-28s -> %s %s%s, discovered %s%s\n", outside_name[kind],
                o->rc ? "ERROR" : bc_dg_verdict_name((bc_dg_verdict)o->verdict),
+               o->n_named ? defs[o->named[0]].name : "-", o->n_named > 1 ? " (+more)" : "",
                o->discovered ? bc_dg_driver_name(o->driver) : "-", ok ? "" : "  <- miss");
     }
     int vary_ok = 0, n_vary = first_clean - first_vary;

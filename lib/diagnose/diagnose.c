@@ -617,6 +617,19 @@ static int adequacy(bc__dg_ctx *c, bc_dg_result *res, const int *all)
     return 0;
 }
 
+/* The runs say something is missing that the library cannot name: a
+ * decisive candidate of the first round, not named (ambiguous, not
+ * confirmed held out, or withdrawn). */
+static int unexplained(const bc_dg_result *res)
+{
+    if (res->n_named > 0)
+        return 0;
+    for (int i = 0; i < res->n_candidates; i++)
+        if (res->candidates[i].round == 0 && res->candidates[i].delta_bic <= -BC_DG_DECISIVE_BIC)
+            return 1;
+    return 0;
+}
+
 /* Step 7: the shape the final model leaves, and with the speed as its
  * driver the friction_speed_shape term that closes the gap best (the
  * fitted shape times 0.5 .. 1.5: the bins see the deceleration, the term
@@ -890,7 +903,7 @@ int bc_dg_diagnose(const bc_train *t, const bc_dg_run *runs, int n_runs, const b
         rc = adequacy(&c, ret, all);
     if (rc == 0)
         rc = variation(&c, ret);
-    if (rc == 0 && ret->adequacy.structured)
+    if (rc == 0 && (ret->adequacy.structured || unexplained(ret)))
         rc = discover(t, runs, n_runs, opt, ret, after);
     ret->simulations = c.simulations;
     free(after);
