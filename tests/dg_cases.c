@@ -123,10 +123,12 @@ static int log_rows(bc_measured_run *m, int logger, bc_rng *rng)
                 idx = 0;
             if ((size_t)idx >= m->n_rows)
                 break;
-            int at_command = fabs(m->rows[idx].t_s) < 0.5 * JITTER_FINE_S;
-            if ((last != (size_t)-1 && (size_t)idx <= last) ||
-                (k > 0 && !at_command && bc_rng_uniform(rng) < 0.1))
+            if ((last != (size_t)-1 && (size_t)idx <= last) || (k > 0 && bc_rng_uniform(rng) < 0.1))
                 continue;
+            /* the command itself is a row (loggers write the event) */
+            size_t cmd = (size_t)lround(-m->rows[0].t_s / JITTER_FINE_S);
+            if (m->rows[idx].t_s > 0.0 && (last == (size_t)-1 || last < cmd) && cmd < (size_t)idx)
+                m->rows[out++] = m->rows[cmd];
             m->rows[out++] = m->rows[idx];
             last = (size_t)idx;
         }
@@ -164,7 +166,7 @@ int dg_case_run_logged(const bc_train *truth, const bc_train *base, bc_brake_mod
                        bc_dg_run *ret)
 {
     bc_measured_run m;
-    int rc = synth_run(truth, mode, demand, v0_kmh, seed, noisy, 1,
+    int rc = synth_run(truth, mode, demand, v0_kmh, seed, noisy, !(logger & DG_LOG_NO_PRESSURE),
                        logger & DG_LOG_JITTER ? JITTER_FINE_S : 0.0, &m);
     if (rc < 0)
         return rc;

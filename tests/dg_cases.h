@@ -21,6 +21,7 @@ enum {
     DG_LOG_JITTER = 4,       /* uneven steps: 0.1 s +- 0.04 s, 10 % of the rows dropped */
     DG_LOG_NO_EMERGENCY = 8, /* no emergency column: braking= metadata instead */
     DG_LOG_CSV = 16,         /* written as text with ';', units and NaN cells, and parsed */
+    DG_LOG_NO_PRESSURE = 32, /* no p_bc_bar column */
 };
 
 typedef struct dg_case {

@@ -559,7 +559,8 @@ static void command_line(FILE *f, const bc_dg_run *r, const bc_dg_adequacy *a)
 {
     fprintf(f, "<p>Brake command at t_s = %.3f s in the file: ", r->command_time_s);
     bc_args_xml_text(f, r->command_source);
-    fprintf(f, ". Residuals of the final model: %s", a->structured ? "<b>structured</b>" : "noise");
+    fprintf(f, ". Residuals of the model with the library effects: %s",
+            a->structured ? "<b>structured</b>" : "noise");
     if (a->tested)
         fprintf(f, " (Ljung-Box Q = %.1f, %d dof, p = %.3g; %d segment(s) left)", a->statistic,
                 a->dof, a->p_value, a->segments);
