@@ -11,6 +11,7 @@
 add_library(bc_stats STATIC
   stats/student_t.c
   stats/rng.c
+  stats/sort.c
 )
 target_include_directories(bc_stats PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bc_stats PUBLIC m)
@@ -53,6 +54,7 @@ target_link_libraries(bc_etcs PUBLIC bc_physics m)
 add_library(bc_gamma STATIC
   gamma/gamma_physics.c
   gamma/gamma_draws.c
+  gamma/train_model.c
 )
 target_include_directories(bc_gamma PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bc_gamma PUBLIC bc_etcs bc_physics bc_stats m)
@@ -73,10 +75,14 @@ add_library(bc_io STATIC
   io/json_util.c
   io/slurp.c
   io/train_file.c
+  io/train_file_write.c
   io/scenario.c
+  io/scenario_train.c
   io/daemon_config.c
   io/measured_csv.c
+  io/measured_csv_write.c
   io/summary_csv.c
+  io/timeline.c
   io/candump.c
   io/dbc.c
   io/dbc_codec.c
@@ -93,7 +99,10 @@ add_library(bc_platform STATIC
   platform/clock.c
   platform/canport.c
   platform/canport_socketcan.c
+  platform/canport_log.c
+  platform/canport_pair.c
   platform/notify.c
+  platform/rt.c
 )
 target_include_directories(bc_platform PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bc_platform PUBLIC bc_io)
@@ -132,8 +141,22 @@ target_link_libraries(bc_diagnose PUBLIC bc_io bc_physics bc_stats m)
 # The DDS entities and QoS of one train (ddsio/dds.h, docs/dds.md), shared
 # by the daemon, the tools (bcurve watch, feed) and the tests; the names of
 # the IDL's enums. dds.c checks that the IDL enums mirror the library's.
+# ddsio/dds_security.c: the DDS Security documents and Cyclone's plugins
+# (docs/security.md).
 add_library(bc_dds STATIC
   ddsio/dds.c
+  ddsio/dds_security.c
 )
 target_include_directories(bc_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bc_dds PUBLIC bc_idl_types PRIVATE bc_etcs)
+# Debian installs Cyclone DDS's security plugins beside libddsc, in a folder
+# of their own that the loader does not search: the default plugin folder.
+find_path(BC_DDS_SECURITY_PLUGIN_DIR libdds_security_auth.so
+  PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/libddsc0debian /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}
+        /usr/local/lib /usr/lib
+  NO_DEFAULT_PATH)
+if(BC_DDS_SECURITY_PLUGIN_DIR)
+  target_compile_definitions(bc_dds PRIVATE BC_DDS_SECURITY_PLUGIN_DIR="${BC_DDS_SECURITY_PLUGIN_DIR}")
+else()
+  message(WARNING "Cyclone DDS security plugins not found: DDS Security needs dds.security.plugin_dir")
+endif()

@@ -17,9 +17,9 @@ foreach(t IN ITEMS
     test_pipe test_cylinder test_integrate test_train_file
     test_ref_ade19 test_ref_korail
     test_etcs_model test_conversion test_margins test_scenario test_curve test_limits
-    test_targets test_onboard test_supervise test_gamma_physics
-    test_daemon_config test_measured_csv test_candump test_dbc test_montecarlo
-    test_montecarlo_sources test_montecarlo_check)
+    test_targets test_onboard test_supervise test_gamma_physics test_gamma_train_model
+    test_daemon_config test_measured_csv test_timeline test_candump test_dbc test_montecarlo
+    test_montecarlo_sources test_montecarlo_check test_sort)
   bc_unit_test(${t})
 endforeach()
 # The KORAIL campaign check samples every source (a stop plan per stop):
@@ -29,8 +29,9 @@ if(BC_SANITIZE)
     ENVIRONMENT "CMOCKA_MESSAGE_OUTPUT=stdout;BC_MC_TEST_RUNS=300")
 endif()
 
-# test_onboard counts allocations of the steady cycle.
+# test_onboard counts allocations of the steady cycle, test_sort those of bc_sort.
 target_link_options(test_onboard PRIVATE -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc)
+target_link_options(test_sort PRIVATE -Wl,--wrap=malloc)
 
 # The command-line contract (options, exit codes, outputs).
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run-cli-tests.sh
@@ -50,6 +51,14 @@ foreach(case IN LISTS BC_ETCS_REF_CASES)
 endforeach()
 add_test(NAME cli_curves COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run-curves-cli-tests.sh
   $<TARGET_FILE:bcurve> ${PROJECT_SOURCE_DIR}/tests/data/etcs)
+
+# The layer rules of docs/architecture.md hold for every #include and every
+# library target (scripts/check-layers), and the check finds violations.
+find_program(PYTHON3 NAMES python3 REQUIRED)
+add_test(NAME layer_rules COMMAND ${PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check-layers
+  ${PROJECT_SOURCE_DIR})
+add_test(NAME layer_rules_detect COMMAND bash
+  ${CMAKE_CURRENT_SOURCE_DIR}/layers/run-layer-check-tests.sh ${PROJECT_SOURCE_DIR})
 
 # Formatting is part of the build's contract (STYLE.md).
 find_program(CLANG_FORMAT NAMES clang-format clang-format-14)
@@ -118,6 +127,13 @@ target_link_libraries(dds_pub_inputs PRIVATE bc_dds)
 add_test(NAME daemon_dds_inputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-dds-input-tests.sh
   $<TARGET_FILE:brakecurved> $<TARGET_FILE:bcurve> ${PROJECT_SOURCE_DIR} 62 $<TARGET_FILE:dds_pub_inputs>)
 set_tests_properties(daemon_dds_inputs PROPERTIES TIMEOUT 120)
+# DDS Security (docs/security.md) with the test PKI of scripts/make-test-pki
+# (domain 66): intruders change nothing, the trackside identity does, fake
+# limits reach no display, bad documents stop the start.
+add_test(NAME daemon_dds_security COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-dds-security-tests.sh
+  $<TARGET_FILE:brakecurved> $<TARGET_FILE:bcurve> ${PROJECT_SOURCE_DIR} 66
+  $<TARGET_FILE:dds_pub_inputs> $<TARGET_FILE:dds_pub_limits>)
+set_tests_properties(daemon_dds_security PROPERTIES TIMEOUT 240)
 # `bcurve feed --replay`: the demo's log paced onto DDS into brakecurved, with
 # bcurve watch (domain 63); onto SocketCAN (skipped, exit 77, without AF_CAN).
 add_test(NAME feed_replay_dds COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-feed-replay-tests.sh
@@ -173,5 +189,12 @@ if(BC_SANITIZE)
 endif()
 add_test(NAME daemon_alloc COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-alloc-tests.sh
   $<TARGET_FILE:brakecurved> $<TARGET_FILE:bcurve> $<TARGET_FILE:alloc_count> ${PROJECT_SOURCE_DIR} 64
-  ${BC_ALLOC_SANITIZED})
+  $<TARGET_FILE:dds_pub_inputs> ${BC_ALLOC_SANITIZED})
 set_tests_properties(daemon_alloc PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+# Floods of other trains' TrainData and odometry (domain 67): the daemon's
+# memory stays flat and its own train's feed applied (docs/dds.md, "Resource
+# limits"); skipped in sanitizer builds like daemon_alloc.
+add_test(NAME daemon_dds_flood COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-dds-flood-tests.sh
+  $<TARGET_FILE:brakecurved> $<TARGET_FILE:bcurve> ${PROJECT_SOURCE_DIR} 67
+  $<TARGET_FILE:dds_pub_inputs> ${BC_ALLOC_SANITIZED})
+set_tests_properties(daemon_dds_flood PROPERTIES TIMEOUT 240 SKIP_RETURN_CODE 77)

@@ -388,14 +388,15 @@ int bc_cmd_diagnose(int argc, char **argv)
     char source[256];
     snprintf(source, sizeof source, "bcurve diagnose on %d run(s): verdict %s", n_runs,
              bc_dg_verdict_name(res->verdict));
-    void *doc = NULL;
+    json_t *doc = NULL;
     if (!res->model_ok) {
         if (a.model_out || a.out_dir)
             fprintf(stderr, "bcurve diagnose: no model written: %s\n", res->reason);
         model_path = NULL;
     }
-    if (bc__dg_write_train(a.train_path, res->final.mass_factor, res->final.davis_factor,
-                           &res->final.effects, source, model_path, &doc, err, sizeof err) < 0) {
+    if (bc_train_file_write_scaled(a.train_path, res->final.mass_factor, res->final.davis_factor,
+                                   &res->final.effects, source, model_path, &doc, err,
+                                   sizeof err) < 0) {
         bc_args_error(CMD, "%s", err);
         goto done;
     }
