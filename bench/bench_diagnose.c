@@ -4,7 +4,9 @@
  * medium magnitude, every case with coloured noise and a nuisance
  * mismatch. Output lines `NAME: VALUE`: diagnose_5runs_s_median,
  * diagnose_5runs_s_max, simulations_per_diagnosis_median, and per case
- * diagnose_s_<effect>; then diagnose_korail_4runs_s: the KORAIL 7600 + 20
+ * diagnose_s_<effect>, diagnose_5runs_cpu_s_median / _max (CPU time of the
+ * process: what a shared machine does not inflate); then
+ * diagnose_korail_4runs_s and _cpu_s: the KORAIL 7600 + 20
  * flat wagons (sim-feeds/trains/korail-7600-20flat.json), four runs
  * (emergency 60 and 90 km/h, full service 70, service 0.7 from 100) with
  * the default coloured noise and no effect (the issue's goal: 5 s). */
@@ -20,6 +22,15 @@ static double now_s(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+/* CPU time of this process: the figure that does not depend on what
+ * else runs on a shared machine. */
+static double cpu_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
     return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
 }
 
@@ -58,11 +69,12 @@ static int korail(void)
         return 1;
     bc_dg_options opt;
     bc_dg_options_default(&opt);
-    double t0 = now_s();
+    double t0 = now_s(), c0 = cpu_s();
     int rc = bc_dg_diagnose(&k, r, 4, &opt, res);
-    double dt = now_s() - t0;
+    double dt = now_s() - t0, dc = cpu_s() - c0;
     if (rc == 0) {
         printf("diagnose_korail_4runs_s: %.3f\n", dt);
+        printf("diagnose_korail_4runs_cpu_s: %.3f\n", dc);
         printf("diagnose_korail_4runs_verdict: %s\n", bc_dg_verdict_name(res->verdict));
     } else {
         fprintf(stderr, "bench-diagnose: the KORAIL diagnosis failed (%d)\n", rc);
@@ -93,7 +105,7 @@ int main(void)
                  {"gradient", -8.0},
                  {"running_resistance", 20.0}};
     enum { N = sizeof cases / sizeof cases[0] };
-    double secs[N], sims[N];
+    double secs[N], sims[N], cpus[N];
     bc_dg_result *res = calloc(1, sizeof *res);
     if (!res)
         return 1;
@@ -113,9 +125,10 @@ int main(void)
         }
         bc_dg_options opt;
         bc_dg_options_default(&opt);
-        double t0 = now_s();
+        double t0 = now_s(), c0 = cpu_s();
         int rc = bc_dg_diagnose(&base, r.train, DG_CASE_RUNS, &opt, res);
         secs[i] = now_s() - t0;
+        cpus[i] = cpu_s() - c0;
         sims[i] = res->simulations;
         dg_case_runs_free(&r);
         if (rc < 0) {
@@ -130,6 +143,9 @@ int main(void)
         max = secs[i] > max ? secs[i] : max;
     qsort(secs, N, sizeof secs[0], cmp);
     qsort(sims, N, sizeof sims[0], cmp);
+    qsort(cpus, N, sizeof cpus[0], cmp);
+    printf("diagnose_5runs_cpu_s_median: %.3f\n", cpus[N / 2]);
+    printf("diagnose_5runs_cpu_s_max: %.3f\n", cpus[N - 1]);
     printf("diagnose_5runs_s_median: %.3f\n", secs[N / 2]);
     printf("diagnose_5runs_s_max: %.3f\n", max);
     printf("simulations_per_diagnosis_median: %.0f\n", sims[N / 2]);
