@@ -94,6 +94,35 @@ if [ "$(grep -c 'brake command at t_s = 10.000 s' "$TMP/err")" = 5 ] &&
   ok "stderr: the command, the ignored column and the merged stamp, once per file"
 else bad "stderr of shifted runs: $(cat "$TMP/err")"; fi
 
+# --- the same runs with an odometer reading 20 % short: the speed says
+# pressure_shortfall, the stopping distances get worse with it: withdrawn,
+# and no model written ---
+mkdir -p "$TMP/odo"
+for f in "$TMP"/runs/run-0*.csv; do
+  py 'import sys
+out, cols = [], None
+for ln in open(sys.argv[1]).read().splitlines():
+    if ln.startswith("#") or not ln:
+        out.append(ln); continue
+    c = ln.split(",")
+    if cols is None:
+        cols = c; out.append(ln); continue
+    i = cols.index("s_m")
+    if c[i]:
+        c[i] = "%.4f" % (float(c[i]) * 0.8)
+    out.append(",".join(c))
+open(sys.argv[2], "w").write("\n".join(out) + "\n")' "$f" "$TMP/odo/$(basename "$f")"
+done
+expect_exit 0 "diagnose runs with a short odometer" "$BC" diagnose --train "$ADE" "$TMP"/odo/run-0*.csv --json --out "$TMP/dgodo"
+if py 'import json,sys
+d=json.load(sys.stdin)
+assert d["verdict"] == "none" and d["effects"] == [], d["verdict"]
+assert "pressure_shortfall" in d["withdrawn"], d["withdrawn"]
+assert d["reason"].startswith("withdrawn: with the named effect(s) the stopping-distance error gets worse"), d["reason"]
+assert d["model_out"]["written"] is False and d["model_out"]["path"] is None
+' < "$TMP/out" && [ ! -e "$TMP/dgodo/model.json" ] && grep -q 'no model written: withdrawn' "$TMP/err"; then
+  ok "effects withdrawn, no model.json when the stopping distances get worse"; else bad "odometer case: $(head -c 600 "$TMP/out")"; fi
+
 # the updated train file is a train file: bcurve stop reproduces run 3 (the
 # 75 km/h emergency run) within 2 m (noise and the v0 estimate)
 measured="$(py 'import json,sys; d=json.load(open(sys.argv[1])); print(d["runs"][2]["stop_distance_m"])' "$TMP/dg.json")"
