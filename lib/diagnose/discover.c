@@ -198,8 +198,7 @@ static int fit_shape(const bin *bins, int n, int q, int K, double x0, double h, 
 static void describe(bc_dg_discovery *d)
 {
     static const char *const shape[] = {
-        "a friction-speed shape (friction_speed_shape; or adhesion_speed_shape where the "
-        "adhesion binds)",
+        "a friction-speed shape (friction_speed_shape; or the adhesion, where it binds)",
         "a friction that depends on the cylinder pressure",
         "a friction that changes with the brake energy dissipated (fading)",
         "a brake force that changes with the time since the command (build-up)"};
