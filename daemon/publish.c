@@ -25,25 +25,8 @@
 
 #define BC_PUBLISH_RING 16
 
-/* Health copies the daemon's counters by index: its enums are the IDL's
- * value for value (the names are lib/ddsio's). */
-#define BC_SAME(a, b) _Static_assert((int)(a) == (int)(b), #a " == " #b)
-BC_SAME(BC_INPUT_SPEED_POSITION, brakecurve_INPUT_SPEED_POSITION);
-BC_SAME(BC_INPUT_BRAKE_PIPE, brakecurve_INPUT_BRAKE_PIPE);
-BC_SAME(BC_INPUT_TRAIN_DATA, brakecurve_INPUT_TRAIN_DATA);
-BC_SAME(BC_INPUT_MOVEMENT_AUTHORITY, brakecurve_INPUT_MOVEMENT_AUTHORITY);
-BC_SAME(BC_INPUT_CAN, brakecurve_INPUT_CAN);
-BC_SAME(BC_INPUT_KINDS, brakecurve_INPUT_KIND_COUNT);
-BC_SAME(BC_REJECT_STALE, brakecurve_REJECT_STALE);
-BC_SAME(BC_REJECT_OUT_OF_RANGE, brakecurve_REJECT_OUT_OF_RANGE);
-BC_SAME(BC_REJECT_NAN, brakecurve_REJECT_NAN);
-BC_SAME(BC_REJECT_CRC, brakecurve_REJECT_CRC);
-BC_SAME(BC_REJECT_COUNTER, brakecurve_REJECT_COUNTER);
-BC_SAME(BC_REJECT_CAN_ERROR, brakecurve_REJECT_CAN_ERROR);
-BC_SAME(BC_REJECT_BUS_OFF, brakecurve_REJECT_BUS_OFF);
-BC_SAME(BC_REJECT_PUBLISHER_GONE, brakecurve_REJECT_PUBLISHER_GONE);
-BC_SAME(BC_REJECT_PARSE, brakecurve_REJECT_PARSE);
-BC_SAME(BC_REJECT_REASONS, brakecurve_REJECT_REASON_COUNT);
+/* Health copies the latch's counters by index: its enums are the IDL's
+ * value for value (checked in lib/ddsio/dds.c). */
 
 typedef struct slot {
     bc_dds_topic topic; /* BC_DDS_TOPICS: stop the writer */
@@ -282,11 +265,13 @@ static void publish_health(bc_daemon *d, bc_dds *dds, int64_t now_ns)
         h->cycle_time_max_us = sorted[n - 1];
     }
     for (int k = 0; k < BC_INPUT_KINDS && k < brakecurve_INPUT_KIND_COUNT; k++) {
-        const bc_input_stats *s = &d->stats[k];
+        const bc_input_stats *s = &d->latch.stats[k];
         h->inputs[k].age_ns = s->accepted ? now_ns - s->last_ns : -1;
         h->inputs[k].accepted = s->accepted;
         for (int r = 0; r < BC_REJECT_REASONS && r < brakecurve_REJECT_REASON_COUNT; r++)
             h->inputs[k].rejected[r] = s->rejected[r];
+        h->inputs[k].lost = s->lost;
+        h->inputs[k].superseded = s->superseded;
     }
     slot_commit(sl, BC_DDS_HEALTH);
 }
@@ -303,7 +288,7 @@ void bc_publish_cycle(bc_daemon *d, int64_t now_ns, const bc_onboard_output *o)
         brakecurve_SupervisionLimits *l = &sl->u.limits;
         bc_dds_sample_init(dds, BC_DDS_SUPERVISION_LIMITS, l);
         l->cycle = o->cycle;
-        l->input_time_ns = d->in.speed_ns;
+        l->input_time_ns = d->latch.speed_ns;
         l->output_time_ns = now_ns;
         l->curves_version = d->curves_version;
         l->monitoring = (brakecurve_Monitoring)o->monitoring;
@@ -313,7 +298,7 @@ void bc_publish_cycle(bc_daemon *d, int64_t now_ns, const bc_onboard_output *o)
         l->tco = o->tco;
         l->sb = o->sb;
         l->eb = o->eb;
-        l->v_est_mps = d->in.have_speed ? d->in.v_mps : NAN;
+        l->v_est_mps = d->latch.have_speed ? d->latch.v_mps : NAN;
         l->v_mrsp_mps = o->v_mrsp_mps;
         l->v_permitted_mps = o->v_permitted_mps;
         l->v_warning_mps = o->v_warning_mps;

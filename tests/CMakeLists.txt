@@ -18,6 +18,7 @@ foreach(t IN ITEMS
     test_ref_ade19 test_ref_korail
     test_etcs_model test_conversion test_margins test_scenario test_curve test_limits
     test_targets test_onboard test_supervise test_gamma_physics test_gamma_train_model
+    test_latch
     test_daemon_config test_measured_csv test_timeline test_candump test_dbc test_montecarlo
     test_montecarlo_sources test_montecarlo_check test_sort)
   bc_unit_test(${t})
@@ -29,8 +30,10 @@ if(BC_SANITIZE)
     ENVIRONMENT "CMOCKA_MESSAGE_OUTPUT=stdout;BC_MC_TEST_RUNS=300")
 endif()
 
-# test_onboard counts allocations of the steady cycle, test_sort those of bc_sort.
+# test_onboard counts allocations of the steady cycle, test_latch of the
+# latch, test_sort those of bc_sort.
 target_link_options(test_onboard PRIVATE -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc)
+target_link_options(test_latch PRIVATE -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc)
 target_link_options(test_sort PRIVATE -Wl,--wrap=malloc)
 
 # The command-line contract (options, exit codes, outputs).
@@ -134,6 +137,15 @@ add_test(NAME daemon_dds_security COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemo
   $<TARGET_FILE:brakecurved> $<TARGET_FILE:bcurve> ${PROJECT_SOURCE_DIR} 66
   $<TARGET_FILE:dds_pub_inputs> $<TARGET_FILE:dds_pub_limits>)
 set_tests_properties(daemon_dds_security PROPERTIES TIMEOUT 240)
+# The input latch's fault suite (tests/daemon/faults.tsv, one row per fault):
+# fault-injected copies of the demo's log replayed through the daemon, and
+# DDS faults in real time on loopback (domain 68) from dds_pub_inputs.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+foreach(p IN ITEMS can dds)
+  add_test(NAME daemon_faults_${p} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-fault-tests.sh
+    $<TARGET_FILE:brakecurved> $<TARGET_FILE:dds_pub_inputs> ${PROJECT_SOURCE_DIR} 68 ${p})
+  set_tests_properties(daemon_faults_${p} PROPERTIES TIMEOUT 300)
+endforeach()
 # `bcurve feed --replay`: the demo's log paced onto DDS into brakecurved, with
 # bcurve watch (domain 63); onto SocketCAN (skipped, exit 77, without AF_CAN).
 add_test(NAME feed_replay_dds COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-feed-replay-tests.sh

@@ -8,6 +8,7 @@
 #include <dds/ddsrt/time.h>
 
 #include "ddsio/dds_security.h"
+#include "etcs/latch.h"
 #include "etcs/model.h"
 #include "etcs/onboard.h"
 #include "etcs/supervise.h"
@@ -28,7 +29,8 @@ BC_SAME(brakecurve_SAFE_SPEED_UNKNOWN, BC_SAFE_SPEED_UNKNOWN);
 BC_SAME(brakecurve_SAFE_INPUT_INVALID, BC_SAFE_INPUT_INVALID);
 BC_SAME(brakecurve_SAFE_CURVES_FAILED, BC_SAFE_CURVES_FAILED);
 BC_SAME(brakecurve_SAFE_NO_AUTHORITY, BC_SAFE_NO_AUTHORITY);
-BC_SAME(brakecurve_SAFE_NO_AUTHORITY + 1, BC_SAFE_REASONS);
+BC_SAME(brakecurve_SAFE_ODOMETRY_IMPLAUSIBLE, BC_SAFE_ODOMETRY_IMPLAUSIBLE);
+BC_SAME(brakecurve_SAFE_ODOMETRY_IMPLAUSIBLE + 1, BC_SAFE_REASONS);
 BC_SAME(brakecurve_TARGET_EOA_SVL, BC_TARGET_EOA_SVL);
 BC_SAME(brakecurve_TARGET_LOA, BC_TARGET_LOA);
 BC_SAME(brakecurve_TARGET_MRSP, BC_TARGET_MRSP);
@@ -42,7 +44,29 @@ BC_SAME(brakecurve_BRAKE_POSITION_FREIGHT_G, BC_BRAKE_POSITION_FREIGHT_G);
 BC_SAME(brakecurve_PROFILE_MAX, BC_ETCS_MAX_PROFILE);
 BC_SAME(brakecurve_CURVES_MAX_TARGETS, BC_SUP_MAX_TARGETS);
 BC_SAME(brakecurve_INPUT_CAN + 1, brakecurve_INPUT_KIND_COUNT);
-BC_SAME(brakecurve_REJECT_PARSE + 1, brakecurve_REJECT_REASON_COUNT);
+BC_SAME(brakecurve_REJECT_ENUM + 1, brakecurve_REJECT_REASON_COUNT);
+/* Health indexes by the input latch's kinds and reasons (etcs/latch.h). */
+BC_SAME(brakecurve_INPUT_SPEED_POSITION, BC_INPUT_SPEED_POSITION);
+BC_SAME(brakecurve_INPUT_BRAKE_PIPE, BC_INPUT_BRAKE_PIPE);
+BC_SAME(brakecurve_INPUT_TRAIN_DATA, BC_INPUT_TRAIN_DATA);
+BC_SAME(brakecurve_INPUT_MOVEMENT_AUTHORITY, BC_INPUT_MOVEMENT_AUTHORITY);
+BC_SAME(brakecurve_INPUT_CAN, BC_INPUT_CAN);
+BC_SAME(brakecurve_INPUT_KIND_COUNT, BC_INPUT_KINDS);
+BC_SAME(brakecurve_REJECT_STALE, BC_REJECT_STALE);
+BC_SAME(brakecurve_REJECT_OUT_OF_RANGE, BC_REJECT_OUT_OF_RANGE);
+BC_SAME(brakecurve_REJECT_NAN, BC_REJECT_NAN);
+BC_SAME(brakecurve_REJECT_CRC, BC_REJECT_CRC);
+BC_SAME(brakecurve_REJECT_COUNTER, BC_REJECT_COUNTER);
+BC_SAME(brakecurve_REJECT_CAN_ERROR, BC_REJECT_CAN_ERROR);
+BC_SAME(brakecurve_REJECT_BUS_OFF, BC_REJECT_BUS_OFF);
+BC_SAME(brakecurve_REJECT_PUBLISHER_GONE, BC_REJECT_PUBLISHER_GONE);
+BC_SAME(brakecurve_REJECT_PARSE, BC_REJECT_PARSE);
+BC_SAME(brakecurve_REJECT_DELAYED, BC_REJECT_DELAYED);
+BC_SAME(brakecurve_REJECT_CLOCK, BC_REJECT_CLOCK);
+BC_SAME(brakecurve_REJECT_IMPLAUSIBLE, BC_REJECT_IMPLAUSIBLE);
+BC_SAME(brakecurve_REJECT_ENUM, BC_REJECT_ENUM);
+BC_SAME(brakecurve_REJECT_REASON_COUNT, BC_REJECT_REASONS);
+BC_SAME(brakecurve_MA_MAX_TARGETS, BC_INPUT_MA_MAX_TARGETS);
 /* 31 characters and the NUL: BC_TRAIN_ID_MAX of the daemon configuration. */
 BC_SAME(sizeof(brakecurve_TrainId), 32);
 _Static_assert(BC_ONBOARD_MAX_MRSP_TARGETS + 1 <= brakecurve_CURVES_MAX_TARGETS,
@@ -140,32 +164,16 @@ const char *bc_dds_topic_name(bc_dds_topic t)
     return topic_ok(t) ? topics[t].name : "?";
 }
 
-static const char *const input_kind_names[] = {
-    [brakecurve_INPUT_SPEED_POSITION] = "speed_position",
-    [brakecurve_INPUT_BRAKE_PIPE] = "brake_pipe",
-    [brakecurve_INPUT_TRAIN_DATA] = "train_data",
-    [brakecurve_INPUT_MOVEMENT_AUTHORITY] = "movement_authority",
-    [brakecurve_INPUT_CAN] = "can",
-};
-BC_SAME(sizeof input_kind_names / sizeof input_kind_names[0], brakecurve_INPUT_KIND_COUNT);
-
-static const char *const reject_reason_names[] = {
-    [brakecurve_REJECT_STALE] = "stale",     [brakecurve_REJECT_OUT_OF_RANGE] = "out_of_range",
-    [brakecurve_REJECT_NAN] = "nan",         [brakecurve_REJECT_CRC] = "crc",
-    [brakecurve_REJECT_COUNTER] = "counter", [brakecurve_REJECT_CAN_ERROR] = "can_error",
-    [brakecurve_REJECT_BUS_OFF] = "bus_off", [brakecurve_REJECT_PUBLISHER_GONE] = "publisher_gone",
-    [brakecurve_REJECT_PARSE] = "parse",
-};
-BC_SAME(sizeof reject_reason_names / sizeof reject_reason_names[0], brakecurve_REJECT_REASON_COUNT);
-
+/* The names are the input latch's (etcs/latch.h), whose enums are the
+ * IDL's value for value (the asserts above). */
 const char *bc_dds_input_kind_name(int k)
 {
-    return (k >= 0 && k < brakecurve_INPUT_KIND_COUNT) ? input_kind_names[k] : "?";
+    return bc_input_kind_name((bc_input_kind)k);
 }
 
 const char *bc_dds_reject_reason_name(int r)
 {
-    return (r >= 0 && r < brakecurve_REJECT_REASON_COUNT) ? reject_reason_names[r] : "?";
+    return bc_reject_reason_name((bc_reject_reason)r);
 }
 
 size_t bc_dds_sample_size(bc_dds_topic t)

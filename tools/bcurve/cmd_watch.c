@@ -285,6 +285,8 @@ static void print_health_json(const brakecurve_Health *h, const bc_dds_sample_in
             json_object_set_new(rej, bc_dds_reject_reason_name(r),
                                 json_integer((json_int_t)in->rejected[r]));
         json_object_set_new(j, "rejected", rej);
+        json_object_set_new(j, "lost", json_integer((json_int_t)in->lost));
+        json_object_set_new(j, "superseded", json_integer((json_int_t)in->superseded));
         json_object_set_new(inputs, bc_dds_input_kind_name(k), j);
     }
     json_object_set_new(o, "inputs", inputs);
