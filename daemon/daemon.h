@@ -151,10 +151,16 @@ void bc_daemon_apply_train_data(bc_daemon *d, const void *sample, int64_t now_ns
 /* inputs.c: the onboard inputs of this cycle from the latched values. */
 void bc_daemon_cycle_inputs(const bc_daemon *d, int64_t now_ns, bc_onboard_inputs *ret);
 
+/* inputs.c: the latched front the cycle supervises and its confidence
+ * interval (estimated, min safe = est - under, max safe = est + over) [m];
+ * NaN without a position. */
+void bc_daemon_front(const bc_daemon *d, double *ret_est_m, double *ret_min_m, double *ret_max_m);
+
 /* record.c: one JSON line per published sample. */
 void bc_record_limits(FILE *f, const bc_daemon *d, int64_t now_ns, const bc_onboard_output *o);
 void bc_record_curves(FILE *f, const bc_daemon *d, int64_t now_ns);
 void bc_record_health(FILE *f, const bc_daemon *d, int64_t now_ns);
+void bc_record_track(FILE *f, const bc_daemon *d, int64_t now_ns);
 
 /* loop.c: run until the end of the input, max_cycles or a stop signal.
  * Returns the process exit code. */

@@ -82,6 +82,8 @@ static const topic_def topics[BC_DDS_TOPICS] = {
     [BC_DDS_BRAKING_CURVES] = {"brakecurve/BrakingCurves", &brakecurve_BrakingCurves_desc,
                                sizeof(brakecurve_BrakingCurves)},
     [BC_DDS_HEALTH] = {"brakecurve/Health", &brakecurve_Health_desc, sizeof(brakecurve_Health)},
+    [BC_DDS_TRACK_PROFILE] = {"brakecurve/TrackProfile", &brakecurve_TrackProfile_desc,
+                              sizeof(brakecurve_TrackProfile)},
 };
 
 /* train_id is the first member of every topic type: a sample's train id is
@@ -93,6 +95,10 @@ _Static_assert(offsetof(brakecurve_MovementAuthority, train_id) == 0, "train_id 
 _Static_assert(offsetof(brakecurve_SupervisionLimits, train_id) == 0, "train_id first");
 _Static_assert(offsetof(brakecurve_BrakingCurves, train_id) == 0, "train_id first");
 _Static_assert(offsetof(brakecurve_Health, train_id) == 0, "train_id first");
+_Static_assert(offsetof(brakecurve_TrackProfile, train_id) == 0, "train_id first");
+/* TrackProfile's profile elements copy from the library's. */
+_Static_assert(sizeof(brakecurve_GradientElem) == sizeof(bc_gradient_elem), "GradientElem layout");
+_Static_assert(sizeof(brakecurve_MrspElem) == sizeof(bc_mrsp_elem), "MrspElem layout");
 
 static int errno_of(dds_return_t rc)
 {
@@ -161,6 +167,10 @@ int bc_dds_sample_check(bc_dds_topic t, const void *sample)
         if (ma->n_targets > brakecurve_MA_MAX_TARGETS || ma->n_gradients > brakecurve_PROFILE_MAX ||
             ma->n_mrsp > brakecurve_PROFILE_MAX)
             return -ERANGE;
+    } else if (t == BC_DDS_TRACK_PROFILE) {
+        const brakecurve_TrackProfile *tp = sample;
+        if (tp->n_gradients > brakecurve_PROFILE_MAX || tp->n_mrsp > brakecurve_PROFILE_MAX)
+            return -ERANGE;
     } else if (t == BC_DDS_BRAKING_CURVES) {
         const brakecurve_BrakingCurves *bc = sample;
         if (bc->n_targets > brakecurve_CURVES_MAX_TARGETS)
@@ -196,6 +206,7 @@ static dds_qos_t *topic_qos(const bc_dds_config *cfg, bc_dds_topic t, bool write
     case BC_DDS_TRAIN_DATA:
     case BC_DDS_MOVEMENT_AUTHORITY:
     case BC_DDS_BRAKING_CURVES:
+    case BC_DDS_TRACK_PROFILE:
         /* State: sporadic, each one replaces the last; a late joiner (a
          * restarted daemon, a DMI) needs the current one at once. */
         dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, WRITE_MAX_BLOCKING_NS);
@@ -377,6 +388,11 @@ int bc_dds_write_braking_curves(bc_dds *dds, const brakecurve_BrakingCurves *s)
 int bc_dds_write_health(bc_dds *dds, const brakecurve_Health *s)
 {
     return bc_dds_write(dds, BC_DDS_HEALTH, s);
+}
+
+int bc_dds_write_track_profile(bc_dds *dds, const brakecurve_TrackProfile *s)
+{
+    return bc_dds_write(dds, BC_DDS_TRACK_PROFILE, s);
 }
 
 /* ------------------------------------------------------------------- take */

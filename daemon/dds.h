@@ -1,11 +1,11 @@
 /* The DDS entities of one train (docs/dds.md): a participant on a domain,
- * the seven brakecurve topics (idl/brakecurve.idl), the readers and writers
+ * the eight brakecurve topics (idl/brakecurve.idl), the readers and writers
  * a role needs, with the QoS of each topic fixed here and documented in
  * docs/dds.md.
  *
  * The daemon reads the inputs (SpeedPosition, BrakePipe, TrainData,
  * MovementAuthority) and writes the outputs (SupervisionLimits,
- * BrakingCurves, Health); feeds and tests write inputs; monitors (`bcurve
+ * BrakingCurves, Health, TrackProfile); feeds and tests write inputs; monitors (`bcurve
  * watch`) read outputs. A handle serves one train id: writes must carry it,
  * takes return only its samples (a monitor may open with no train id and
  * see every train's).
@@ -48,6 +48,7 @@ typedef enum {
     BC_DDS_SUPERVISION_LIMITS,
     BC_DDS_BRAKING_CURVES,
     BC_DDS_HEALTH,
+    BC_DDS_TRACK_PROFILE,
     BC_DDS_TOPICS
 } bc_dds_topic;
 
@@ -57,7 +58,7 @@ typedef enum {
      BC_DDS_BIT(BC_DDS_TRAIN_DATA) | BC_DDS_BIT(BC_DDS_MOVEMENT_AUTHORITY))
 #define BC_DDS_OUTPUTS                                                                             \
     (BC_DDS_BIT(BC_DDS_SUPERVISION_LIMITS) | BC_DDS_BIT(BC_DDS_BRAKING_CURVES) |                   \
-     BC_DDS_BIT(BC_DDS_HEALTH))
+     BC_DDS_BIT(BC_DDS_HEALTH) | BC_DDS_BIT(BC_DDS_TRACK_PROFILE))
 #define BC_DDS_ALL (BC_DDS_INPUTS | BC_DDS_OUTPUTS)
 
 /* Defaults of bc_dds_config (docs/dds.md, QoS table). */
@@ -146,6 +147,7 @@ int bc_dds_write_movement_authority(bc_dds *dds, const brakecurve_MovementAuthor
 int bc_dds_write_supervision_limits(bc_dds *dds, const brakecurve_SupervisionLimits *s);
 int bc_dds_write_braking_curves(bc_dds *dds, const brakecurve_BrakingCurves *s);
 int bc_dds_write_health(bc_dds *dds, const brakecurve_Health *s);
+int bc_dds_write_track_profile(bc_dds *dds, const brakecurve_TrackProfile *s);
 
 /* ------------------------------------------------------------------- take */
 

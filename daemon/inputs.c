@@ -168,3 +168,12 @@ void bc_daemon_cycle_inputs(const bc_daemon *d, int64_t now_ns, bc_onboard_input
         ret->p_bp_kpa = in->p_bp_kpa;
     }
 }
+
+void bc_daemon_front(const bc_daemon *d, double *ret_est_m, double *ret_min_m, double *ret_max_m)
+{
+    const bc_latched *in = &d->in;
+    bool have = in->have_position;
+    *ret_est_m = have ? in->front_m : NAN;
+    *ret_min_m = have ? in->front_m - in->under_m : NAN;
+    *ret_max_m = have ? in->front_m + in->over_m : NAN;
+}

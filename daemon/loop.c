@@ -67,8 +67,10 @@ int bc_daemon_run(bc_daemon *d)
             d->curves_version++;
         bc_publish_cycle(d, now, &out);
         if (d->record) {
-            if (out.curves_changed)
+            if (out.curves_changed) {
                 bc_record_curves(d->record, d, now);
+                bc_record_track(d->record, d, now);
+            }
             bc_record_limits(d->record, d, now, &out);
         }
         if (now - last_health >= 1000000000) {

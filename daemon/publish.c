@@ -1,5 +1,6 @@
 /* DDS publication of brakecurved (docs/dds.md): SupervisionLimits every
- * cycle, BrakingCurves when they change, Health about once per second.
+ * cycle, BrakingCurves and TrackProfile when they change, Health about
+ * once per second.
  *
  * The loop thread builds the samples in a ring of static slots; a writer
  * thread of its own (normal scheduling) takes them in order and calls
@@ -29,6 +30,7 @@ typedef struct slot {
         brakecurve_SupervisionLimits limits;
         brakecurve_BrakingCurves curves;
         brakecurve_Health health;
+        brakecurve_TrackProfile track;
     } u;
 } slot;
 
@@ -186,6 +188,36 @@ static void publish_curves(bc_daemon *d, bc_dds *dds, int64_t now_ns)
     slot_commit(sl, BC_DDS_BRAKING_CURVES);
 }
 
+/* The track of the onboard cycle (its movement authority's profiles). */
+static void publish_track(bc_daemon *d, bc_dds *dds, int64_t now_ns)
+{
+    slot *sl = slot_acquire(d);
+    if (!sl)
+        return;
+    brakecurve_TrackProfile *t = &sl->u.track;
+    bc_dds_sample_init(dds, BC_DDS_TRACK_PROFILE, t);
+    const bc_track *tr = &d->ob->sc.track;
+    t->curves_version = d->curves_version;
+    t->cycle = d->ob->cycle;
+    t->output_time_ns = now_ns;
+    t->level = tr->level;
+    t->target_kind = (brakecurve_TargetKind)tr->target.kind;
+    bool eoa = tr->target.kind == BC_TARGET_EOA_SVL;
+    t->eoa_m = eoa ? tr->target.eoa_m : tr->target.location_m;
+    t->svl_m = eoa ? tr->target.svl_m : NAN;
+    t->v_target_mps = eoa ? 0.0 : tr->target.speed_mps;
+    t->release_kind = (brakecurve_ReleaseKind)tr->release.kind;
+    int ng = tr->n_gradients < brakecurve_PROFILE_MAX ? tr->n_gradients : brakecurve_PROFILE_MAX;
+    int nm = tr->n_mrsp < brakecurve_PROFILE_MAX ? tr->n_mrsp : brakecurve_PROFILE_MAX;
+    t->n_gradients = ng > 0 ? (uint32_t)ng : 0;
+    t->n_mrsp = nm > 0 ? (uint32_t)nm : 0;
+    for (int i = 0; i < ng; i++)
+        t->gradients[i] = (brakecurve_GradientElem){tr->gradients[i].from_m, tr->gradients[i].permille};
+    for (int i = 0; i < nm; i++)
+        t->mrsp[i] = (brakecurve_MrspElem){tr->mrsp[i].from_m, tr->mrsp[i].speed_mps};
+    slot_commit(sl, BC_DDS_TRACK_PROFILE);
+}
+
 static int cmp_u32(const void *a, const void *b)
 {
     uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
@@ -228,8 +260,10 @@ void bc_publish_cycle(bc_daemon *d, int64_t now_ns, const bc_onboard_output *o)
     bc_dds *dds = d->dds;
     if (!dds)
         return;
-    if (o->curves_changed)
+    if (o->curves_changed) {
         publish_curves(d, dds, now_ns);
+        publish_track(d, dds, now_ns);
+    }
     slot *sl = slot_acquire(d);
     if (sl) {
         brakecurve_SupervisionLimits *l = &sl->u.limits;
@@ -256,6 +290,8 @@ void bc_publish_cycle(bc_daemon *d, int64_t now_ns, const bc_onboard_output *o)
         l->target_distance_m = o->target_distance_m;
         l->indication_distance_m = o->indication_distance_m;
         l->mrdt_index = o->mrdt;
+        bc_daemon_front(d, &l->d_est_front_m, &l->d_min_safe_front_m, &l->d_max_safe_front_m);
+        l->target_location_m = o->mrdt >= 0 ? bc_onboard_target_location_m(d->ob, o->mrdt) : NAN;
         slot_commit(sl, BC_DDS_SUPERVISION_LIMITS);
     }
     if (o->cycle % (uint64_t)(1000 / d->cfg.cycle_ms) == 1)

@@ -16,6 +16,8 @@ static void num(FILE *f, const char *key, double x)
         fprintf(f, ",\"%s\":null", key);
 }
 
+static const char *const target_kinds[] = {"eoa_svl", "loa", "mrsp"};
+
 static void flag(FILE *f, const char *key, bool b)
 {
     fprintf(f, ",\"%s\":%s", key, b ? "true" : "false");
@@ -45,7 +47,13 @@ void bc_record_limits(FILE *f, const bc_daemon *d, int64_t now_ns, const bc_onbo
     num(f, "v_target_mps", o->v_target_mps);
     num(f, "target_distance_m", o->target_distance_m);
     num(f, "indication_distance_m", o->indication_distance_m);
-    fprintf(f, ",\"mrdt_index\":%d}\n", o->mrdt);
+    fprintf(f, ",\"mrdt_index\":%d", o->mrdt);
+    double est, lo, hi;
+    bc_daemon_front(d, &est, &lo, &hi);
+    num(f, "d_min_safe_front_m", lo);
+    num(f, "d_max_safe_front_m", hi);
+    num(f, "target_location_m", o->mrdt >= 0 ? bc_onboard_target_location_m(d->ob, o->mrdt) : NAN);
+    fputs("}\n", f);
 }
 
 void bc_record_curves(FILE *f, const bc_daemon *d, int64_t now_ns)
@@ -59,8 +67,10 @@ void bc_record_curves(FILE *f, const bc_daemon *d, int64_t now_ns)
     for (int i = 0; i < ob->n_targets; i++) {
         bc_curve_point pts[64];
         int n = bc_onboard_sample_curves(ob, i, bc_kmh_to_mps(5.0), 64, pts);
-        fprintf(f, "%s{\"location_m\":%.17g,\"points\":[", i ? "," : "",
-                bc_onboard_target_location_m(ob, i));
+        fprintf(f, "%s{\"kind\":\"%s\",\"location_m\":%.17g", i ? "," : "",
+                target_kinds[ob->targets[i].kind], bc_onboard_target_location_m(ob, i));
+        num(f, "v_target_mps", ob->targets[i].speed_mps);
+        fputs(",\"points\":[", f);
         for (int k = 0; k < n; k++) {
             fprintf(f, "%s{\"v_mps\":%.17g", k ? "," : "", pts[k].v_mps);
             num(f, "ebd_m", pts[k].ebd_m);
@@ -95,4 +105,28 @@ void bc_record_health(FILE *f, const bc_daemon *d, int64_t now_ns)
         fputc('}', f);
     }
     fputs("}}\n", f);
+}
+
+/* The track the cycle supervises (the DDS TrackProfile). */
+void bc_record_track(FILE *f, const bc_daemon *d, int64_t now_ns)
+{
+    static const char *const release_names[] = {"none", "fixed", "national", "onboard"};
+    const bc_track *tr = &d->ob->sc.track;
+    bool eoa = tr->target.kind == BC_TARGET_EOA_SVL;
+    fprintf(f,
+            "{\"topic\":\"TrackProfile\",\"train_id\":\"%s\",\"time_ns\":%" PRId64
+            ",\"curves_version\":%" PRIu32 ",\"level\":%d,\"target_kind\":\"%s\"",
+            d->cfg.train_id, now_ns, d->curves_version, tr->level, target_kinds[tr->target.kind]);
+    num(f, "eoa_m", eoa ? tr->target.eoa_m : tr->target.location_m);
+    num(f, "svl_m", eoa ? tr->target.svl_m : NAN);
+    num(f, "v_target_mps", eoa ? 0.0 : tr->target.speed_mps);
+    fprintf(f, ",\"release_kind\":\"%s\",\"gradients\":[", release_names[tr->release.kind]);
+    for (int i = 0; i < tr->n_gradients; i++)
+        fprintf(f, "%s{\"from_m\":%.17g,\"permille\":%.17g}", i ? "," : "",
+                tr->gradients[i].from_m, tr->gradients[i].permille);
+    fputs("],\"mrsp\":[", f);
+    for (int i = 0; i < tr->n_mrsp; i++)
+        fprintf(f, "%s{\"from_m\":%.17g,\"speed_mps\":%.17g}", i ? "," : "", tr->mrsp[i].from_m,
+                tr->mrsp[i].speed_mps);
+    fputs("]}\n", f);
 }

@@ -7,6 +7,8 @@ add_executable(bcurve
   curves_train.c
   curves_svg.c
   cmd_watch.c
+  dds_json.c
+  cmd_display.c
   cmd_feed.c
   feed_replay.c
   cmd_montecarlo.c
@@ -31,3 +33,17 @@ target_include_directories(bc_sweep_out PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bc_sweep_out PUBLIC bc_sweep PkgConfig::ZSTD Threads::Threads)
 target_link_libraries(bcurve PRIVATE bc_sweep_out)
 install(TARGETS bcurve RUNTIME DESTINATION bin)
+
+# bcurve display: HTTP and Server-Sent Events on libmicrohttpd
+# (libmicrohttpd-dev); the page is web/, read at run time from the
+# installed share/brakecurve/web or, in a build tree, from the sources.
+pkg_check_modules(MHD REQUIRED IMPORTED_TARGET libmicrohttpd)
+target_link_libraries(bcurve PRIVATE PkgConfig::MHD Threads::Threads)
+target_compile_definitions(bcurve PRIVATE BC_WEB_SOURCE_DIR="${PROJECT_SOURCE_DIR}/web")
+install(FILES
+  ${PROJECT_SOURCE_DIR}/web/index.html
+  ${PROJECT_SOURCE_DIR}/web/display.css
+  ${PROJECT_SOURCE_DIR}/web/display.js
+  ${PROJECT_SOURCE_DIR}/web/dmi.js
+  ${PROJECT_SOURCE_DIR}/web/engineering.js
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/brakecurve/web)

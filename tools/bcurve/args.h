@@ -57,6 +57,7 @@ int bc_cmd_stop(int argc, char **argv);
 int bc_cmd_formula(int argc, char **argv);
 int bc_cmd_curves(int argc, char **argv);
 int bc_cmd_watch(int argc, char **argv);
+int bc_cmd_display(int argc, char **argv);
 int bc_cmd_feed(int argc, char **argv);
 int bc_cmd_montecarlo(int argc, char **argv);
 int bc_cmd_sweep(int argc, char **argv);

@@ -14,6 +14,7 @@
 
 #include "args.h"
 #include "dds.h"
+#include "dds_json.h"
 #include "etcs/onboard.h"
 #include "etcs/supervise.h"
 #include "physics/units.h"
@@ -23,7 +24,8 @@
 #define WAIT_SLICE_NS DDS_MSECS(200)
 
 static const char help[] =
-    "usage: bcurve watch [--train-id ID] [--domain N] [--json] [--count N] [--timeout-s T]\n"
+    "usage: bcurve watch [--train-id ID] [--domain N] [--json] [--curves] [--count N]\n"
+    "                    [--timeout-s T]\n"
     "\n"
     "Subscribe to the DDS topics brakecurve/SupervisionLimits and brakecurve/Health\n"
     "(docs/dds.md) and print one line per sample as it arrives: for the limits the\n"
@@ -36,8 +38,12 @@ static const char help[] =
     "  --train-id ID   only this train (1-31 characters; default: every train)\n"
     "  --domain N      DDS domain id, 0..230 (default 0)\n"
     "  --json          one JSON object per line: \"topic\" and the sample's fields\n"
-    "                  under their IDL names, SI units, null for NaN\n"
-    "  --count N       exit after N samples (both topics together), N >= 1\n"
+    "                  under their IDL names, SI units, null for NaN, and\n"
+    "                  \"dds_source_time_ns\" (the writer's DDS timestamp)\n"
+    "  --curves        also print the BrakingCurves samples (brakecurve/BrakingCurves):\n"
+    "                  per target its kind, location, target speed and, per sampled\n"
+    "                  speed, the EBD EBI SBD SBI W P I locations [m]\n"
+    "  --count N       exit after N samples (every topic together), N >= 1\n"
     "  --timeout-s T   exit after T seconds, 0 < T <= 86400\n"
     "  --help          this text\n"
     "\n"
@@ -50,6 +56,7 @@ typedef struct watch_args {
     const char *train_id;
     int domain;
     bool json;
+    bool curves;
     long count;       /* 0: unlimited */
     double timeout_s; /* 0: none */
 } watch_args;
@@ -64,7 +71,8 @@ static void on_signal(int sig)
 
 static int parse(int argc, char **argv, watch_args *ret)
 {
-    watch_args a = {.train_id = NULL, .domain = 0, .json = false, .count = 0, .timeout_s = 0};
+    watch_args a = {
+        .train_id = NULL, .domain = 0, .json = false, .curves = false, .count = 0, .timeout_s = 0};
     bool seen_train = false, seen_domain = false, seen_count = false, seen_timeout = false;
     for (int i = 1; i < argc; i++) {
         const char *v = NULL;
@@ -72,6 +80,8 @@ static int parse(int argc, char **argv, watch_args *ret)
         double x;
         if (strcmp(argv[i], "--json") == 0) {
             a.json = true;
+        } else if (strcmp(argv[i], "--curves") == 0) {
+            a.curves = true;
         } else if ((m = bc_args_match(CMD, argc, argv, &i, "--train-id", &v)) != 0) {
             if (m < 0)
                 return -1;
@@ -167,13 +177,6 @@ static void print_limits_text(const brakecurve_SupervisionLimits *s)
     putchar('\n');
 }
 
-static const char *const input_names[brakecurve_INPUT_KIND_COUNT] = {
-    "speed_position", "brake_pipe", "train_data", "movement_authority", "can"};
-
-static const char *const reject_names[brakecurve_REJECT_REASON_COUNT] = {
-    "stale",   "out_of_range",   "nan",  "crc", "counter", "can_error",
-    "bus_off", "publisher_gone", "parse"};
-
 static void print_health_text(const brakecurve_Health *h)
 {
     printf("health %s cycle %llu: cycle time %u/%u/%u/%u us (min/median/p99/max of %u), "
@@ -185,9 +188,9 @@ static void print_health_text(const brakecurve_Health *h)
     for (int k = 0; k < brakecurve_INPUT_KIND_COUNT; k++) {
         const brakecurve_InputHealth *in = &h->inputs[k];
         if (in->age_ns < 0)
-            printf(" %s -", input_names[k]);
+            printf(" %s -", bc_dds_input_names[k]);
         else
-            printf(" %s %.0f ms", input_names[k], (double)in->age_ns / 1e6);
+            printf(" %s %.0f ms", bc_dds_input_names[k], (double)in->age_ns / 1e6);
         for (int r = 0; r < brakecurve_REJECT_REASON_COUNT; r++) {
             rejected[r] += in->rejected[r];
             total += in->rejected[r];
@@ -199,7 +202,7 @@ static void print_health_text(const brakecurve_Health *h)
         for (int r = 0; r < brakecurve_REJECT_REASON_COUNT; r++) {
             if (rejected[r] == 0)
                 continue;
-            printf("%s%s %llu", sep, reject_names[r], (unsigned long long)rejected[r]);
+            printf("%s%s %llu", sep, bc_dds_reject_names[r], (unsigned long long)rejected[r]);
             sep = ", ";
         }
         putchar(')');
@@ -209,13 +212,10 @@ static void print_health_text(const brakecurve_Health *h)
 
 /* ------------------------------------------------------------- JSON form */
 
-static void set_real(json_t *o, const char *key, double v)
-{
-    json_object_set_new(o, key, isfinite(v) ? json_real(v) : json_null());
-}
-
 static void emit(json_t *o)
 {
+    if (!o)
+        return;
     char *s = json_dumps(o, JSON_COMPACT | JSON_PRESERVE_ORDER);
     if (s) {
         puts(s);
@@ -224,100 +224,77 @@ static void emit(json_t *o)
     json_decref(o);
 }
 
-static void print_limits_json(const brakecurve_SupervisionLimits *s, const bc_dds_sample_info *info)
+/* ---------------------------------------------------------------- curves */
+
+/* A distance in metres with one decimal, "-" for NaN. */
+static const char *metres(char *buf, size_t n, double d)
 {
-    json_t *o = json_object();
-    json_object_set_new(o, "topic", json_string("SupervisionLimits"));
-    json_object_set_new(o, "train_id", json_string(s->train_id));
-    json_object_set_new(o, "cycle", json_integer((json_int_t)s->cycle));
-    json_object_set_new(o, "input_time_ns", json_integer(s->input_time_ns));
-    json_object_set_new(o, "output_time_ns", json_integer(s->output_time_ns));
-    json_object_set_new(o, "source_time_ns", json_integer(info->source_time_ns));
-    json_object_set_new(o, "curves_version", json_integer(s->curves_version));
-    json_object_set_new(o, "monitoring",
-                        json_string(bc_sup_monitoring_name((bc_sup_monitoring)s->monitoring)));
-    json_object_set_new(o, "status", json_string(bc_sup_status_name((bc_sup_status)s->status)));
-    json_object_set_new(o, "safe_reason",
-                        json_string(bc_safe_reason_name((bc_safe_reason)s->safe_reason)));
-    json_object_set_new(o, "warning", json_boolean(s->warning));
-    json_object_set_new(o, "tco", json_boolean(s->tco));
-    json_object_set_new(o, "sb", json_boolean(s->sb));
-    json_object_set_new(o, "eb", json_boolean(s->eb));
-    set_real(o, "v_est_mps", s->v_est_mps);
-    set_real(o, "v_mrsp_mps", s->v_mrsp_mps);
-    set_real(o, "v_permitted_mps", s->v_permitted_mps);
-    set_real(o, "v_warning_mps", s->v_warning_mps);
-    set_real(o, "v_sbi_mps", s->v_sbi_mps);
-    set_real(o, "v_ebi_mps", s->v_ebi_mps);
-    set_real(o, "v_release_mps", s->v_release_mps);
-    set_real(o, "v_target_mps", s->v_target_mps);
-    set_real(o, "target_distance_m", s->target_distance_m);
-    set_real(o, "indication_distance_m", s->indication_distance_m);
-    json_object_set_new(o, "mrdt_index", json_integer(s->mrdt_index));
-    emit(o);
+    if (isnan(d))
+        snprintf(buf, n, "-");
+    else
+        snprintf(buf, n, "%.1f", d);
+    return buf;
 }
 
-static void print_health_json(const brakecurve_Health *h, const bc_dds_sample_info *info)
+static void print_curves_text(const brakecurve_BrakingCurves *c)
 {
-    json_t *o = json_object();
-    json_object_set_new(o, "topic", json_string("Health"));
-    json_object_set_new(o, "train_id", json_string(h->train_id));
-    json_object_set_new(o, "output_time_ns", json_integer(h->output_time_ns));
-    json_object_set_new(o, "source_time_ns", json_integer(info->source_time_ns));
-    json_object_set_new(o, "last_cycle", json_integer((json_int_t)h->last_cycle));
-    json_object_set_new(o, "cycle_overruns", json_integer((json_int_t)h->cycle_overruns));
-    json_object_set_new(o, "stats_cycles", json_integer(h->stats_cycles));
-    json_object_set_new(o, "cycle_time_min_us", json_integer(h->cycle_time_min_us));
-    json_object_set_new(o, "cycle_time_median_us", json_integer(h->cycle_time_median_us));
-    json_object_set_new(o, "cycle_time_p99_us", json_integer(h->cycle_time_p99_us));
-    json_object_set_new(o, "cycle_time_max_us", json_integer(h->cycle_time_max_us));
-    json_t *inputs = json_object();
-    for (int k = 0; k < brakecurve_INPUT_KIND_COUNT; k++) {
-        const brakecurve_InputHealth *in = &h->inputs[k];
-        json_t *j = json_object();
-        json_object_set_new(j, "age_ns", json_integer(in->age_ns));
-        json_object_set_new(j, "accepted", json_integer((json_int_t)in->accepted));
-        json_t *rej = json_object();
-        for (int r = 0; r < brakecurve_REJECT_REASON_COUNT; r++)
-            json_object_set_new(rej, reject_names[r], json_integer((json_int_t)in->rejected[r]));
-        json_object_set_new(j, "rejected", rej);
-        json_object_set_new(inputs, input_names[k], j);
+    printf("curves %s version %u cycle %llu: %u targets, confidence %.4g %%\n", c->train_id,
+           c->curves_version, (unsigned long long)c->cycle, c->n_targets,
+           c->confidence_level_pct);
+    static const char *const kinds[] = {"eoa_svl", "loa", "mrsp"};
+    for (uint32_t i = 0; i < c->n_targets && i < brakecurve_CURVES_MAX_TARGETS; i++) {
+        const brakecurve_TargetCurves *t = &c->targets[i];
+        char vt[32];
+        printf("  target %u %s at %.1f m, V_target %s km/h, %u points (V km/h: EBD EBI SBD SBI W "
+               "P I m)\n",
+               i, (unsigned)t->kind < 3 ? kinds[t->kind] : "?", t->location_m,
+               kmh(vt, sizeof vt, t->v_target_mps), t->n_points);
+        for (uint32_t k = 0; k < t->n_points && k < brakecurve_CURVE_MAX_POINTS; k++) {
+            const brakecurve_CurvePoint *p = &t->points[k];
+            char b[7][32], v[32];
+            printf("    %s: %s %s %s %s %s %s %s\n", kmh(v, sizeof v, p->v_mps),
+                   metres(b[0], 32, p->ebd_m), metres(b[1], 32, p->ebi_m),
+                   metres(b[2], 32, p->sbd_m), metres(b[3], 32, p->sbi_m),
+                   metres(b[4], 32, p->w_m), metres(b[5], 32, p->p_m), metres(b[6], 32, p->i_m));
+        }
     }
-    json_object_set_new(o, "inputs", inputs);
-    emit(o);
 }
 
-/* Print every sample the readers hold, limits first, up to `left` of them.
- * Returns the number printed or a negative errno. */
-static long drain(bc_dds *dds, bool json, long left)
+/* Print every sample the readers hold, limits first, then health, then
+ * curves (with --curves), up to `left` of them. Returns the number printed
+ * or a negative errno. */
+static long drain(bc_dds *dds, bool json, bool with_curves, long left)
 {
+    static const bc_dds_topic order[] = {BC_DDS_SUPERVISION_LIMITS, BC_DDS_HEALTH,
+                                         BC_DDS_BRAKING_CURVES};
+    /* the largest sample (50 kB): static, one watch per process */
+    static union {
+        brakecurve_SupervisionLimits lim;
+        brakecurve_Health h;
+        brakecurve_BrakingCurves c;
+    } u;
     long printed = 0;
     bc_dds_sample_info info;
-    while (left == 0 || printed < left) {
-        brakecurve_SupervisionLimits lim;
-        int rc = bc_dds_take_next(dds, BC_DDS_SUPERVISION_LIMITS, &lim, &info);
-        if (rc < 0)
-            return rc;
-        if (rc == 0)
-            break;
-        if (json)
-            print_limits_json(&lim, &info);
-        else
-            print_limits_text(&lim);
-        printed++;
-    }
-    while (left == 0 || printed < left) {
-        brakecurve_Health h;
-        int rc = bc_dds_take_next(dds, BC_DDS_HEALTH, &h, &info);
-        if (rc < 0)
-            return rc;
-        if (rc == 0)
-            break;
-        if (json)
-            print_health_json(&h, &info);
-        else
-            print_health_text(&h);
-        printed++;
+    for (size_t k = 0; k < sizeof order / sizeof order[0]; k++) {
+        bc_dds_topic t = order[k];
+        if (t == BC_DDS_BRAKING_CURVES && !with_curves)
+            continue;
+        while (left == 0 || printed < left) {
+            int rc = bc_dds_take_next(dds, t, &u, &info);
+            if (rc < 0)
+                return rc;
+            if (rc == 0)
+                break;
+            if (json)
+                emit(bc_dds_json(t, &u, &info));
+            else if (t == BC_DDS_SUPERVISION_LIMITS)
+                print_limits_text(&u.lim);
+            else if (t == BC_DDS_HEALTH)
+                print_health_text(&u.h);
+            else
+                print_curves_text(&u.c);
+            printed++;
+        }
     }
     fflush(stdout);
     return printed;
@@ -340,6 +317,8 @@ int bc_cmd_watch(int argc, char **argv)
     cfg.train_id = a.train_id;
     cfg.domain_id = a.domain;
     cfg.readers = BC_DDS_BIT(BC_DDS_SUPERVISION_LIMITS) | BC_DDS_BIT(BC_DDS_HEALTH);
+    if (a.curves)
+        cfg.readers |= BC_DDS_BIT(BC_DDS_BRAKING_CURVES);
     cfg.writers = 0;
     cfg.reader_depth = WATCH_DEPTH;
     bc_dds dds;
@@ -361,7 +340,7 @@ int bc_cmd_watch(int argc, char **argv)
     long printed = 0;
     int status = BC_EXIT_OK;
     while (!interrupted) {
-        long n = drain(&dds, a.json, a.count > 0 ? a.count - printed : 0);
+        long n = drain(&dds, a.json, a.curves, a.count > 0 ? a.count - printed : 0);
         if (n < 0) {
             fprintf(stderr, "bcurve: DDS domain %d: take failed: %s\n", a.domain,
                     strerror((int)-n));

@@ -16,6 +16,7 @@ static const subcommand commands[] = {
     {"formula", bc_cmd_formula, "evaluate an empirical stopping-distance formula"},
     {"curves", bc_cmd_curves, "ETCS braking curves and supervision limits of a scenario"},
     {"watch", bc_cmd_watch, "print the supervision limits and health a daemon publishes (DDS)"},
+    {"display", bc_cmd_display, "the live braking-curve display in a browser (DDS or a record)"},
     {"feed", bc_cmd_feed, "turn a measured run into a candump log of the CAN feeds (DBC)"},
     {"montecarlo", bc_cmd_montecarlo, "distribution of the stopping distance over the friction"},
     {"sweep", bc_cmd_sweep, "data set of rides over wagons x friction x traction (sharded)"},

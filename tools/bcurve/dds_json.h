@@ -1,0 +1,23 @@
+/* The DDS samples of brakecurve as JSON objects (docs/dds.md): "topic" and
+ * the sample's fields under their IDL names, SI units, enumerations by
+ * name, null for NaN. Shared by `bcurve watch --json` and `bcurve display`
+ * (its /events stream). */
+#ifndef BC_TOOLS_DDS_JSON_H
+#define BC_TOOLS_DDS_JSON_H
+
+#include <jansson.h>
+
+#include "dds.h"
+
+/* A new JSON object for sample (of topic t), or NULL (out of memory, a
+ * topic without a converter). info (may be NULL) adds source_time_ns. */
+json_t *bc_dds_json(bc_dds_topic t, const void *sample, const bc_dds_sample_info *info);
+
+/* "SupervisionLimits", ... : the topic name without "brakecurve/". */
+const char *bc_dds_json_topic(bc_dds_topic t);
+
+/* Names of the InputKind and RejectReason values (Health). */
+extern const char *const bc_dds_input_names[brakecurve_INPUT_KIND_COUNT];
+extern const char *const bc_dds_reject_names[brakecurve_REJECT_REASON_COUNT];
+
+#endif
