@@ -62,7 +62,7 @@ endif()
 
 # DDS (daemon/dds.c, docs/dds.md) over Cyclone DDS, loopback only: each
 # entry sets its own loopback CYCLONEDDS_URI and uses its own domain ids
-# (test_dds 100-107, cli_watch 110-115) so that parallel ctest runs do not
+# (test_dds 100-107, cli_watch 110-118, display_browser 120, cli_display 122) so that parallel ctest runs do not
 # see each other.
 add_executable(test_dds test_dds.c)
 target_link_libraries(test_dds PRIVATE bc_dds PkgConfig::CMOCKA)

@@ -7,7 +7,9 @@
  *                       [--health] [--linger-s S] STATUS...
  * STATUS: normal, indication, overspeed, warning, intervention.
  * --wait-readers K (default 1): first wait (up to 10 s) until K readers
- * match; --health: publish one Health sample after the limits; --linger-s:
+ * match; --health: publish one Health sample after the limits; --curves:
+ * one BrakingCurves sample after them (an EOA at 2000 m, three speeds);
+ * --linger-s:
  * stay S seconds after publishing (a late joiner gets the last sample).
  * Prints "published N" on stdout when done. Exit: 0, 1 DDS failed or no
  * reader matched in time, 2 wrong arguments. */
@@ -60,6 +62,32 @@ static void fill(brakecurve_SupervisionLimits *s, uint64_t cycle, brakecurve_Sup
     s->target_distance_m = 2000.0 - 100.0 * (double)cycle;
     s->indication_distance_m = NAN;
     s->mrdt_index = 0;
+    s->d_est_front_m = 100.0 * (double)cycle;
+    s->d_min_safe_front_m = s->d_est_front_m - 5.0;
+    s->d_max_safe_front_m = s->d_est_front_m + 4.0;
+    s->target_location_m = 2000.0;
+}
+
+/* An EOA target at 2000 m, points at 0, 10, 20 m/s: EBD at 10 v m before
+ * it, the others 5 m further each, SBD and SBI NaN at 0 m/s. */
+static void fill_curves(brakecurve_BrakingCurves *c)
+{
+    c->curves_version = 1;
+    c->cycle = 1;
+    c->output_time_ns = 100000000;
+    c->model_source = brakecurve_MODEL_LAMBDA;
+    c->confidence_level_pct = 99.9;
+    c->n_targets = 1;
+    brakecurve_TargetCurves *t = &c->targets[0];
+    t->kind = brakecurve_TARGET_EOA_SVL;
+    t->location_m = 2000.0;
+    t->v_target_mps = 0.0;
+    t->n_points = 3;
+    for (int k = 0; k < 3; k++) {
+        double v = 10.0 * k, d = 10.0 * v;
+        t->points[k] = (brakecurve_CurvePoint){v,      d,      d + 5.0,  k ? d + 10.0 : NAN,
+                                               k ? d + 15.0 : NAN, d + 20.0, d + 25.0, d + 30.0};
+    }
 }
 
 int main(int argc, char **argv)
@@ -67,7 +95,7 @@ int main(int argc, char **argv)
     const char *train = NULL;
     long domain = -1, wait_readers = 1;
     double linger_s = 0;
-    bool health = false;
+    bool health = false, curves = false;
     brakecurve_SupervisionStatus st[MAX_SAMPLES];
     int n = 0;
     for (int i = 1; i < argc; i++) {
@@ -81,6 +109,8 @@ int main(int argc, char **argv)
             linger_s = strtod(argv[++i], NULL);
         } else if (strcmp(argv[i], "--health") == 0) {
             health = true;
+        } else if (strcmp(argv[i], "--curves") == 0) {
+            curves = true;
         } else {
             int k = 0;
             while (k < 5 && strcmp(argv[i], status_names[k]) != 0)
@@ -98,7 +128,8 @@ int main(int argc, char **argv)
     cfg.train_id = train;
     cfg.domain_id = (int)domain;
     cfg.readers = 0;
-    cfg.writers = BC_DDS_BIT(BC_DDS_SUPERVISION_LIMITS) | BC_DDS_BIT(BC_DDS_HEALTH);
+    cfg.writers = BC_DDS_BIT(BC_DDS_SUPERVISION_LIMITS) | BC_DDS_BIT(BC_DDS_HEALTH) |
+                  BC_DDS_BIT(BC_DDS_BRAKING_CURVES);
     bc_dds dds;
     int rc = bc_dds_open(&dds, &cfg);
     if (rc < 0) {
@@ -109,7 +140,9 @@ int main(int argc, char **argv)
     if (bc_dds_wait_matched(&dds, BC_DDS_SUPERVISION_LIMITS, (int32_t)wait_readers, DDS_SECS(10)) <
             0 ||
         (health &&
-         bc_dds_wait_matched(&dds, BC_DDS_HEALTH, (int32_t)wait_readers, DDS_SECS(10)) < 0)) {
+         bc_dds_wait_matched(&dds, BC_DDS_HEALTH, (int32_t)wait_readers, DDS_SECS(10)) < 0) ||
+        (curves && bc_dds_wait_matched(&dds, BC_DDS_BRAKING_CURVES, (int32_t)wait_readers,
+                                       DDS_SECS(10)) < 0)) {
         fprintf(stderr, "dds_pub_limits: no reader matched within 10 s\n");
         goto out;
     }
@@ -145,7 +178,17 @@ int main(int argc, char **argv)
             goto out;
         }
     }
-    printf("published %d\n", n + (health ? 1 : 0));
+    if (curves) {
+        static brakecurve_BrakingCurves c;
+        bc_dds_sample_init(&dds, BC_DDS_BRAKING_CURVES, &c);
+        fill_curves(&c);
+        if ((rc = bc_dds_write_braking_curves(&dds, &c)) < 0 ||
+            (rc = bc_dds_flush(&dds, BC_DDS_BRAKING_CURVES, ACK_TIMEOUT_NS)) < 0) {
+            fprintf(stderr, "dds_pub_limits: write curves: %s\n", strerror(-rc));
+            goto out;
+        }
+    }
+    printf("published %d\n", n + (health ? 1 : 0) + (curves ? 1 : 0));
     fflush(stdout);
     if (linger_s > 0)
         dds_sleepfor((dds_duration_t)(linger_s * 1e9));

@@ -3,7 +3,7 @@
 # codes, and the SupervisionLimits / Health samples another process
 # publishes (tests/dds_pub_limits.c) printed one line each, in order, as
 # text and as JSON. DDS on the loopback interface only (CYCLONEDDS_URI
-# below), on domains BASE .. BASE+5 that no other test uses, with a discovery
+# below), on domains BASE .. BASE+8 that no other test uses, with a discovery
 # tag of its own.
 # Usage: run-watch-tests.sh BCURVE DDS_PUB_LIMITS BASE_DOMAIN
 set -u
@@ -47,7 +47,7 @@ expect_exit 0 "bcurve --help" "$BC" --help
 grep -q "^  watch " "$TMP/out" && ok "help lists watch" || bad "help lists watch"
 expect_exit 0 "watch --help" "$BC" watch --help
 missing=""
-for opt in --train-id --domain --json --count --timeout-s --help CYCLONEDDS_URI; do
+for opt in --train-id --domain --json --curves --count --timeout-s --help CYCLONEDDS_URI; do
   grep -q -- "$opt" "$TMP/out" || missing="$missing $opt"
 done
 [ -z "$missing" ] && ok "watch --help documents every option" || bad "watch --help lacks$missing"
@@ -148,5 +148,33 @@ rc=$?
 grep -q "^limits tr-4 cycle 1: normal" "$TMP/health" && ok "health watch: the limits line" || bad "health watch: no limits line: $(cat "$TMP/health")"
 eh="health tr-4 cycle 1: cycle time 80/120/300/450 us (min/median/p99/max of 1), 0 overruns, ages speed_position 40 ms brake_pipe - train_data - movement_authority - can -, rejected 3 (stale 1, nan 2)"
 grep -qxF "$eh" "$TMP/health" && ok "health watch: the health line" || bad "health line: $(grep '^health' "$TMP/health"), expected '$eh'"
+
+# --- --curves: the BrakingCurves sample too, as text and JSON
+D=$((BASE + 6))
+watch_bg "$TMP/curves" --curves --count 2 --train-id tr-5 --domain "$D" --timeout-s 30
+expect_exit 0 "publisher: limits and curves" "$PUB" --domain "$D" --train-id tr-5 --curves normal
+wait "$watch_pid"
+rc=$?
+[ "$rc" -eq 0 ] && ok "curves watch: exit 0" || bad "curves watch: exit $rc: $(cat "$TMP/curves.err")"
+grep -qxF "curves tr-5 version 1 cycle 1: 1 targets, confidence 99.9 %" "$TMP/curves" && ok "curves watch: the header line" || bad "curves header: $(cat "$TMP/curves")"
+grep -qxF "  target 0 eoa_svl at 2000.0 m, V_target 0.0 km/h, 3 points (V km/h: EBD EBI SBD SBI W P I m)" "$TMP/curves" \
+  && ok "curves watch: the target line" || bad "curves target: $(cat "$TMP/curves")"
+# point 1: 10 m/s = 36 km/h, EBD 100 m, the others +5 m each; point 0: SBD, SBI NaN
+grep -qxF "    36.0: 100.0 105.0 110.0 115.0 120.0 125.0 130.0" "$TMP/curves" && grep -qxF "    0.0: 0.0 5.0 - - 20.0 25.0 30.0" "$TMP/curves" \
+  && ok "curves watch: the points in m, NaN as -" || bad "curves points: $(cat "$TMP/curves")"
+D=$((BASE + 7))
+watch_bg "$TMP/curvesj" --curves --json --count 2 --train-id tr-6 --domain "$D" --timeout-s 30
+expect_exit 0 "publisher: limits and curves (json)" "$PUB" --domain "$D" --train-id tr-6 --curves normal
+wait "$watch_pid"
+cj=$(grep '"topic":"BrakingCurves"' "$TMP/curvesj")
+echo "$cj" | grep -q '"targets":\[{"kind":"eoa_svl","location_m":2000.0' && echo "$cj" | grep -q '"v_mps":10.0,"ebd_m":100.0,"ebi_m":105.0,"sbd_m":110.0' \
+  && ok "curves watch --json: targets and points under their IDL names" || bad "curves json: $cj"
+lj=$(grep '"topic":"SupervisionLimits"' "$TMP/curvesj")
+echo "$lj" | grep -q '"d_est_front_m":100.0,"d_min_safe_front_m":95.0,"d_max_safe_front_m":104.0,"target_location_m":2000.0' \
+  && ok "json watch: front, confidence interval and target location (layout 2)" || bad "limits json: $lj"
+watch_bg "$TMP/nocurves" --count 2 --train-id tr-7 --domain "$((BASE + 8))" --timeout-s 3
+"$PUB" --domain "$((BASE + 8))" --train-id tr-7 --wait-readers 0 --linger-s 2 --curves normal > /dev/null 2>&1
+wait "$watch_pid"
+! grep -q "^curves" "$TMP/nocurves" && ok "without --curves no curves are printed" || bad "curves printed without --curves"
 
 finish

@@ -24,6 +24,31 @@ if cmp -s "$TMP/a.jsonl" "$TMP/b.jsonl"; then ok "records byte-identical ($(wc -
 grep -q '"topic":"BrakingCurves"' "$TMP/a.jsonl" && ok "curves recorded" || bad "no BrakingCurves in the record"
 grep -q '"topic":"Health"' "$TMP/a.jsonl" && ok "health recorded" || bad "no Health in the record"
 
+# --- what a display draws from (docs/dds.md, TrackProfile and SupervisionLimits layout 2):
+# the demo's track (sim-feeds/demo/README.md: 100 km/h from 0 m, 40 km/h from
+# 3000 m, -2 per mille from 2000 m to 3500 m, EoA 4500 m, SvL 4550 m), exactly
+tp=$(grep -m 1 '"topic":"TrackProfile"' "$TMP/a.jsonl")
+echo "$tp" | grep -q '"eoa_m":4500,"svl_m":4550,' && echo "$tp" | grep -q '"gradients":\[{"from_m":0,"permille":0},{"from_m":2000,"permille":-2},{"from_m":3500,"permille":0}\]' \
+  && echo "$tp" | grep -q '"mrsp":\[{"from_m":0,"speed_mps":27.777777777777779},{"from_m":3000,"speed_mps":11.111111111111111}\]' \
+  && ok "track profile recorded: EoA/SvL, gradients, MRSP of the demo" || bad "track profile: $tp"
+[ "$(grep -c '"topic":"TrackProfile"' "$TMP/a.jsonl")" -eq "$(grep -c '"topic":"BrakingCurves"' "$TMP/a.jsonl")" ] \
+  && ok "a track profile with every curves change" || bad "track profiles and curves differ in number"
+# the confidence interval around the front: every record has min <= front <=
+# max (the first, at 0 m, the log's 1 m under and over); the MRDT's location
+# is one of the demo's targets (3000 m restriction, 4500 m EoA) or null without one
+bad_front=$(grep '"topic":"SupervisionLimits"' "$TMP/a.jsonl" | python3 -c '
+import json, sys
+n = 0
+for l in sys.stdin:
+    o = json.loads(l)
+    f, lo, hi, t = o["front_m"], o["d_min_safe_front_m"], o["d_max_safe_front_m"], o["target_location_m"]
+    if not (lo <= f <= hi) or (t is None) != (o["mrdt_index"] < 0) or (t is not None and t not in (3000, 4500)):
+        n += 1
+print(n)')
+[ "$bad_front" = "0" ] && ok "limits carry min <= front <= max and the MRDT location" || bad "$bad_front limits with a bad front interval or target location"
+grep -m 1 '"topic":"SupervisionLimits"' "$TMP/a.jsonl" | grep -q '"front_m":0,.*"d_min_safe_front_m":-1,"d_max_safe_front_m":1,' \
+  && ok "first cycle: front 0 m, interval -1 .. 1 m" || bad "first limits: $(grep -m 1 '"topic":"SupervisionLimits"' "$TMP/a.jsonl")"
+
 # --- the demo's status sequence, in order (sim-feeds/demo/README.md)
 seq=$(grep '"topic":"SupervisionLimits"' "$TMP/a.jsonl" | sed 's/.*"status":"\([a-z]*\)".*/\1/' | uniq | tr '\n' ' ')
 case "$seq" in
