@@ -171,3 +171,18 @@ add_test(NAME daemon_alloc COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-a
   $<TARGET_FILE:brakecurved> $<TARGET_FILE:bcurve> $<TARGET_FILE:alloc_count> ${PROJECT_SOURCE_DIR} 64
   ${BC_ALLOC_SANITIZED})
 set_tests_properties(daemon_alloc PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+
+# bcurve display in a real browser (tests/browser/, docs/display.md): the
+# demo's approach in real time through brakecurved, loopback DDS (domain
+# 120) and Debian's chromium driven by playwright-core; screenshots of
+# every status in browser-screenshots/. Skipped without chromium or
+# tests/browser/node_modules (npm ci). About 25 s.
+add_test(NAME display_browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/run-browser-tests.sh
+  $<TARGET_FILE:brakecurved> $<TARGET_FILE:bcurve> ${PROJECT_SOURCE_DIR} 120
+  ${CMAKE_CURRENT_BINARY_DIR}/browser-screenshots)
+set_tests_properties(display_browser PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+# bcurve display's command line, HTTP and event stream without a browser
+# (a record played; DDS on domain 122).
+add_test(NAME cli_display COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run-display-tests.sh
+  $<TARGET_FILE:bcurve> $<TARGET_FILE:brakecurved> ${PROJECT_SOURCE_DIR} $<TARGET_FILE:dds_pub_limits> 122)
+set_tests_properties(cli_display PROPERTIES TIMEOUT 120)
