@@ -23,3 +23,9 @@ add_executable(bench-diagnose bench_diagnose.c ${PROJECT_SOURCE_DIR}/tests/dg_ca
 target_include_directories(bench-diagnose PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(bench-diagnose PRIVATE bc_diagnose)
 target_compile_definitions(bench-diagnose PRIVATE BC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# bench-display (display-latency.js): publication -> page update p99 through
+# Debian's chromium; needs node and tests/browser/node_modules (npm ci).
+add_custom_target(bench-display
+  COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/display-latency.js $<TARGET_FILE:brakecurved> $<TARGET_FILE:bcurve>
+  DEPENDS brakecurved bcurve USES_TERMINAL)

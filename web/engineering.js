@@ -22,7 +22,7 @@ const ENG = (() => {
     { key: "i_m", name: "I", stroke: "#606060", width: 1.5, dash: "10 3 2 3", opacity: 1 },
   ];
   let frame = null;      // {x0, x1, v1}
-  const trail = [];      // recent (front, v) of this feed
+  const trail = [];      // recent (front [m], v [km/h]) of this feed
 
   function el(name, attrs, parent) {
     const e = document.createElementNS(SVGNS, name);
@@ -159,7 +159,8 @@ const ENG = (() => {
     }
     el("rect", { id: "eng-front-band", x: 0, y: M.t, width: 0, height: H - M.t - M.b, fill: "#3080ff", "fill-opacity": 0.18 }, plot);
     el("line", { id: "eng-front", x1: 0, y1: M.t, x2: 0, y2: H - M.b, stroke: "#3060d0", "stroke-width": 1.2 }, plot);
-    el("polyline", { id: "eng-trail", points: "", fill: "none", stroke: "#3060d0", "stroke-width": 1.2 }, plot);
+    el("polyline", { id: "eng-trail", points: trail.map((p) => sx(p[0]).toFixed(1) + "," + sy(p[1]).toFixed(1)).join(" "), fill: "none",
+                     stroke: "#3060d0", "stroke-width": 1.2 }, plot);
     el("circle", { id: "eng-front-dot", cx: -10, cy: -10, r: 5, fill: "#3060d0" }, plot);
     const lbl = el("text", { id: "eng-front-label", x: 0, y: 0, class: "tick-label" }, plot);
     lbl.textContent = "";
@@ -187,9 +188,14 @@ const ENG = (() => {
     const dot = $("eng-front-dot");
     dot.setAttribute("cx", sx(front));
     dot.setAttribute("cy", sy(v));
-    trail.push([sx(front), sy(v)]);
-    if (trail.length > 3000) trail.shift();
-    $("eng-trail").setAttribute("points", trail.map((p) => p[0].toFixed(1) + "," + p[1].toFixed(1)).join(" "));
+    // the path travelled: one point appended per sample (no re-serialisation)
+    const tr = $("eng-trail"), pt = $("eng").createSVGPoint();
+    pt.x = sx(front);
+    pt.y = sy(v);
+    tr.points.appendItem(pt);
+    if (tr.points.numberOfItems > 6000) tr.points.removeItem(0);
+    trail.push([front, v]);
+    if (trail.length > 6000) trail.shift();
     const lbl = $("eng-front-label");
     lbl.setAttribute("x", sx(front) + 6);
     lbl.setAttribute("y", sy(v) - 8);
