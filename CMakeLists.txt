@@ -39,6 +39,7 @@ add_subdirectory(idl)
 add_subdirectory(daemon)
 add_subdirectory(tools)
 add_subdirectory(bench)
+add_subdirectory(examples)
 add_subdirectory(tests)
 add_subdirectory(systemd)
 

@@ -184,5 +184,6 @@ set_tests_properties(display_browser PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
 # bcurve display's command line, HTTP and event stream without a browser
 # (a record played; DDS on domain 122).
 add_test(NAME cli_display COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run-display-tests.sh
-  $<TARGET_FILE:bcurve> $<TARGET_FILE:brakecurved> ${PROJECT_SOURCE_DIR} $<TARGET_FILE:dds_pub_limits> 122)
+  $<TARGET_FILE:bcurve> $<TARGET_FILE:brakecurved> ${PROJECT_SOURCE_DIR} $<TARGET_FILE:dds_pub_limits> 122
+  $<TARGET_FILE:limits_subscriber>)
 set_tests_properties(cli_display PROPERTIES TIMEOUT 120)

@@ -8,7 +8,8 @@
  * STATUS: normal, indication, overspeed, warning, intervention.
  * --wait-readers K (default 1): first wait (up to 10 s) until K readers
  * match; --health: publish one Health sample after the limits; --curves:
- * one BrakingCurves sample after them (an EOA at 2000 m, three speeds);
+ * one BrakingCurves sample after them (an EOA at 2000 m, three speeds), once
+ * one curves reader matched;
  * --linger-s:
  * stay S seconds after publishing (a late joiner gets the last sample).
  * Prints "published N" on stdout when done. Exit: 0, 1 DDS failed or no
@@ -141,7 +142,7 @@ int main(int argc, char **argv)
             0 ||
         (health &&
          bc_dds_wait_matched(&dds, BC_DDS_HEALTH, (int32_t)wait_readers, DDS_SECS(10)) < 0) ||
-        (curves && bc_dds_wait_matched(&dds, BC_DDS_BRAKING_CURVES, (int32_t)wait_readers,
+        (curves && bc_dds_wait_matched(&dds, BC_DDS_BRAKING_CURVES, wait_readers > 0 ? 1 : 0,
                                        DDS_SECS(10)) < 0)) {
         fprintf(stderr, "dds_pub_limits: no reader matched within 10 s\n");
         goto out;

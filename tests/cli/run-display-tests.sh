@@ -6,13 +6,16 @@
 # end of the record announced), a bad record line named, and DDS samples of
 # another process (tests/dds_pub_limits.c) forwarded. DDS on the loopback
 # only, domain DOMAIN, a discovery tag of its own.
-# Usage: run-display-tests.sh BCURVE BRAKECURVED SOURCE_DIR DDS_PUB_LIMITS DOMAIN
+# Also the example subscriber (examples/limits_subscriber.c) on the same
+# samples.
+# Usage: run-display-tests.sh BCURVE BRAKECURVED SOURCE_DIR DDS_PUB_LIMITS DOMAIN EXAMPLE
 set -u
 BC="$1"
 D="$2"
 SRC="$3"
 PUB="$4"
 DOMAIN="$5"
+EXAMPLE="$6"
 TMP="$(mktemp -d)"
 pids=()
 cleanup() {
@@ -128,11 +131,13 @@ grep -q "badrec.jsonl:4: not a record line" "$TMP/err" && ok "bad record line na
 
 # --- DDS: limits and curves of another process, forwarded with the layout-2 fields
 display_bg "$TMP/d2" --train-id tr-d --domain "$DOMAIN" --timeout-s 15
+timeout 15 "$EXAMPLE" "$DOMAIN" tr-d 3 > "$TMP/example" 2>&1 &
+ex_pid=$!
 curl -sN --max-time 8 "${url}events" > "$TMP/ddsev" 2> /dev/null &
 curl_pid=$!
 pids+=("$curl_pid")
 sleep 1
-expect_exit 0 "publisher: 3 limits and curves" "$PUB" --domain "$DOMAIN" --train-id tr-d --curves normal indication warning
+expect_exit 0 "publisher: 3 limits and curves" "$PUB" --domain "$DOMAIN" --train-id tr-d --wait-readers 2 --curves normal indication warning
 wait "$curl_pid"
 grep -q '^event: BrakingCurves$' "$TMP/ddsev" && ok "DDS BrakingCurves forwarded" || bad "no curves event: $(head -c 300 "$TMP/ddsev")"
 n=$(grep -c '^event: SupervisionLimits$' "$TMP/ddsev")
@@ -140,6 +145,11 @@ n=$(grep -c '^event: SupervisionLimits$' "$TMP/ddsev")
 grep '^data: {"topic":"SupervisionLimits"' "$TMP/ddsev" | tail -n 1 | grep -q '"cycle":3,.*"status":"warning".*"d_est_front_m":300.0,"d_min_safe_front_m":295.0,"d_max_safe_front_m":304.0,"target_location_m":2000.0' \
   && ok "limits with front, interval and target location" || bad "limits data: $(grep '^data: {"topic":"SupervisionLimits"' "$TMP/ddsev" | tail -n 1)"
 grep -q '"topic":"display","source":"dds"' "$TMP/ddsev" && ok "heartbeats name the DDS source" || bad "no dds heartbeat"
+wait "$ex_pid"
+rc=$?
+ex3="tr-d cycle 3: warning TSM V 100.0 km/h P 105.0 EBI 117.0 target 1700 m at 2000 m front 300.0 m [295.0 .. 304.0] EB no SB no TCO no"
+[ "$rc" -eq 0 ] && [ "$(wc -l < "$TMP/example")" -eq 3 ] && grep -qxF "$ex3" "$TMP/example" \
+  && ok "examples/limits_subscriber prints the 3 limits" || bad "example subscriber: exit $rc: $(cat "$TMP/example")"
 kill "$disp_pid" 2> /dev/null
 wait "$disp_pid"
 rc=$?
