@@ -212,7 +212,8 @@ static void publish_track(bc_daemon *d, bc_dds *dds, int64_t now_ns)
     t->n_gradients = ng > 0 ? (uint32_t)ng : 0;
     t->n_mrsp = nm > 0 ? (uint32_t)nm : 0;
     for (int i = 0; i < ng; i++)
-        t->gradients[i] = (brakecurve_GradientElem){tr->gradients[i].from_m, tr->gradients[i].permille};
+        t->gradients[i] =
+            (brakecurve_GradientElem){tr->gradients[i].from_m, tr->gradients[i].permille};
     for (int i = 0; i < nm; i++)
         t->mrsp[i] = (brakecurve_MrspElem){tr->mrsp[i].from_m, tr->mrsp[i].speed_mps};
     slot_commit(sl, BC_DDS_TRACK_PROFILE);

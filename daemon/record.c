@@ -122,8 +122,8 @@ void bc_record_track(FILE *f, const bc_daemon *d, int64_t now_ns)
     num(f, "v_target_mps", eoa ? 0.0 : tr->target.speed_mps);
     fprintf(f, ",\"release_kind\":\"%s\",\"gradients\":[", release_names[tr->release.kind]);
     for (int i = 0; i < tr->n_gradients; i++)
-        fprintf(f, "%s{\"from_m\":%.17g,\"permille\":%.17g}", i ? "," : "",
-                tr->gradients[i].from_m, tr->gradients[i].permille);
+        fprintf(f, "%s{\"from_m\":%.17g,\"permille\":%.17g}", i ? "," : "", tr->gradients[i].from_m,
+                tr->gradients[i].permille);
     fputs("],\"mrsp\":[", f);
     for (int i = 0; i < tr->n_mrsp; i++)
         fprintf(f, "%s{\"from_m\":%.17g,\"speed_mps\":%.17g}", i ? "," : "", tr->mrsp[i].from_m,

@@ -86,8 +86,8 @@ static void fill_curves(brakecurve_BrakingCurves *c)
     t->n_points = 3;
     for (int k = 0; k < 3; k++) {
         double v = 10.0 * k, d = 10.0 * v;
-        t->points[k] = (brakecurve_CurvePoint){v,      d,      d + 5.0,  k ? d + 10.0 : NAN,
-                                               k ? d + 15.0 : NAN, d + 20.0, d + 25.0, d + 30.0};
+        t->points[k] = (brakecurve_CurvePoint){
+            v, d, d + 5.0, k ? d + 10.0 : NAN, k ? d + 15.0 : NAN, d + 20.0, d + 25.0, d + 30.0};
     }
 }
 

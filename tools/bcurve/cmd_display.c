@@ -42,10 +42,10 @@
 
 #define CMD "display"
 #define DISPLAY_RING 256
-#define DISPLAY_DEPTH 32                    /* reader history: every cycle is forwarded */
-#define HEARTBEAT_NS INT64_C(250000000)     /* a "display" event every 250 ms */
-#define WAIT_SLICE_NS INT64_C(50000000)     /* DDS wait slice */
-#define MAX_WEB_FILE (4 * 1024 * 1024)      /* a page file larger than this is refused */
+#define DISPLAY_DEPTH 32                /* reader history: every cycle is forwarded */
+#define HEARTBEAT_NS INT64_C(250000000) /* a "display" event every 250 ms */
+#define WAIT_SLICE_NS INT64_C(50000000) /* DDS wait slice */
+#define MAX_WEB_FILE (4 * 1024 * 1024)  /* a page file larger than this is refused */
 
 static const char help[] =
     "usage: bcurve display [--train-id ID] [--domain N] [--listen ADDR:PORT]\n"
@@ -243,7 +243,8 @@ typedef struct broker {
     pthread_mutex_t lock;
     pthread_cond_t cond;
     event ring[DISPLAY_RING];
-    uint64_t next_seq; /* ring[(seq) % DISPLAY_RING] for seq in [next_seq - DISPLAY_RING, next_seq) */
+    uint64_t
+        next_seq; /* ring[(seq) % DISPLAY_RING] for seq in [next_seq - DISPLAY_RING, next_seq) */
     event latest[EV_KINDS];
     bool stopping;
     unsigned long clients, dropped; /* connections open; events a slow client skipped */
@@ -251,10 +252,9 @@ typedef struct broker {
 
 static broker B = {.lock = PTHREAD_MUTEX_INITIALIZER, .cond = PTHREAD_COND_INITIALIZER};
 
-static const char *const event_names[EV_KINDS] = {"BrakingCurves",    "TrackProfile",
-                                                  "MovementAuthority", "Health",
-                                                  "SpeedPosition",     "SupervisionLimits",
-                                                  "display"};
+static const char *const event_names[EV_KINDS] = {
+    "BrakingCurves",     "TrackProfile", "MovementAuthority", "Health", "SpeedPosition",
+    "SupervisionLimits", "display"};
 
 static int event_kind(const char *topic)
 {
@@ -326,9 +326,9 @@ static void broker_free(void)
 /* ------------------------------------------------------------ SSE client */
 
 typedef struct client {
-    uint64_t seq;  /* next ring event to send */
-    bool primed;   /* the state (latest of each topic) has been sent */
-    char *buf;     /* what is being sent */
+    uint64_t seq; /* next ring event to send */
+    bool primed;  /* the state (latest of each topic) has been sent */
+    char *buf;    /* what is being sent */
     size_t len, off;
 } client;
 
@@ -580,9 +580,9 @@ static bool time_up(int64_t deadline_ns)
     return interrupted || (deadline_ns > 0 && mono_ns() >= deadline_ns);
 }
 
-static const bc_dds_topic dds_topics[] = {
-    BC_DDS_BRAKING_CURVES, BC_DDS_TRACK_PROFILE, BC_DDS_MOVEMENT_AUTHORITY,
-    BC_DDS_HEALTH,         BC_DDS_SPEED_POSITION, BC_DDS_SUPERVISION_LIMITS};
+static const bc_dds_topic dds_topics[] = {BC_DDS_BRAKING_CURVES,     BC_DDS_TRACK_PROFILE,
+                                          BC_DDS_MOVEMENT_AUTHORITY, BC_DDS_HEALTH,
+                                          BC_DDS_SPEED_POSITION,     BC_DDS_SUPERVISION_LIMITS};
 
 static int run_dds(const display_args *a, int64_t deadline_ns)
 {
@@ -756,17 +756,17 @@ int bc_cmd_display(int argc, char **argv)
     sigaction(SIGTERM, &sa, NULL);
     signal(SIGPIPE, SIG_IGN);
 
-    unsigned flags = MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_THREAD_PER_CONNECTION |
-                     MHD_USE_ERROR_LOG;
+    unsigned flags =
+        MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_THREAD_PER_CONNECTION | MHD_USE_ERROR_LOG;
     if (addr.ss_family == AF_INET6)
         flags |= MHD_USE_IPv6;
-    struct MHD_Daemon *httpd =
-        MHD_start_daemon(flags, 0, NULL, NULL, on_request, NULL, MHD_OPTION_SOCK_ADDR,
-                         (struct sockaddr *)&addr, MHD_OPTION_CONNECTION_TIMEOUT, 0u,
-                         MHD_OPTION_END);
+    struct MHD_Daemon *httpd = MHD_start_daemon(flags, 0, NULL, NULL, on_request, NULL,
+                                                MHD_OPTION_SOCK_ADDR, (struct sockaddr *)&addr,
+                                                MHD_OPTION_CONNECTION_TIMEOUT, 0u, MHD_OPTION_END);
     if (!httpd) {
-        fprintf(stderr, "bcurve display: cannot listen on %s (in use, or not an address of this "
-                        "machine)\n",
+        fprintf(stderr,
+                "bcurve display: cannot listen on %s (in use, or not an address of this "
+                "machine)\n",
                 a.listen);
         return BC_EXIT_FAILURE;
     }

@@ -239,8 +239,7 @@ static const char *metres(char *buf, size_t n, double d)
 static void print_curves_text(const brakecurve_BrakingCurves *c)
 {
     printf("curves %s version %u cycle %llu: %u targets, confidence %.4g %%\n", c->train_id,
-           c->curves_version, (unsigned long long)c->cycle, c->n_targets,
-           c->confidence_level_pct);
+           c->curves_version, (unsigned long long)c->cycle, c->n_targets, c->confidence_level_pct);
     static const char *const kinds[] = {"eoa_svl", "loa", "mrsp"};
     for (uint32_t i = 0; i < c->n_targets && i < brakecurve_CURVES_MAX_TARGETS; i++) {
         const brakecurve_TargetCurves *t = &c->targets[i];
@@ -254,8 +253,8 @@ static void print_curves_text(const brakecurve_BrakingCurves *c)
             char b[7][32], v[32];
             printf("    %s: %s %s %s %s %s %s %s\n", kmh(v, sizeof v, p->v_mps),
                    metres(b[0], 32, p->ebd_m), metres(b[1], 32, p->ebi_m),
-                   metres(b[2], 32, p->sbd_m), metres(b[3], 32, p->sbi_m),
-                   metres(b[4], 32, p->w_m), metres(b[5], 32, p->p_m), metres(b[6], 32, p->i_m));
+                   metres(b[2], 32, p->sbd_m), metres(b[3], 32, p->sbi_m), metres(b[4], 32, p->w_m),
+                   metres(b[5], 32, p->p_m), metres(b[6], 32, p->i_m));
         }
     }
 }

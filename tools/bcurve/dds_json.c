@@ -137,8 +137,8 @@ static void curves(json_t *o, const brakecurve_BrakingCurves *c)
     json_object_set_new(o, "targets", targets);
 }
 
-static json_t *profiles(const brakecurve_GradientElem *g, uint32_t ng,
-                        const brakecurve_MrspElem *m, uint32_t nm, json_t *o)
+static json_t *profiles(const brakecurve_GradientElem *g, uint32_t ng, const brakecurve_MrspElem *m,
+                        uint32_t nm, json_t *o)
 {
     json_t *ga = json_array(), *ma = json_array();
     for (uint32_t i = 0; i < ng && i < brakecurve_PROFILE_MAX; i++) {
