@@ -37,7 +37,7 @@
 #include <dds/ddsrt/time.h>
 
 #include "args.h"
-#include "dds.h"
+#include "ddsio/dds.h"
 #include "dds_json.h"
 
 #define CMD "display"

@@ -13,7 +13,7 @@
 #include <dds/ddsrt/time.h>
 
 #include "args.h"
-#include "dds.h"
+#include "ddsio/dds.h"
 #include "dds_json.h"
 #include "etcs/onboard.h"
 #include "etcs/supervise.h"
@@ -188,9 +188,9 @@ static void print_health_text(const brakecurve_Health *h)
     for (int k = 0; k < brakecurve_INPUT_KIND_COUNT; k++) {
         const brakecurve_InputHealth *in = &h->inputs[k];
         if (in->age_ns < 0)
-            printf(" %s -", bc_dds_input_names[k]);
+            printf(" %s -", bc_dds_input_kind_name(k));
         else
-            printf(" %s %.0f ms", bc_dds_input_names[k], (double)in->age_ns / 1e6);
+            printf(" %s %.0f ms", bc_dds_input_kind_name(k), (double)in->age_ns / 1e6);
         for (int r = 0; r < brakecurve_REJECT_REASON_COUNT; r++) {
             rejected[r] += in->rejected[r];
             total += in->rejected[r];
@@ -202,7 +202,7 @@ static void print_health_text(const brakecurve_Health *h)
         for (int r = 0; r < brakecurve_REJECT_REASON_COUNT; r++) {
             if (rejected[r] == 0)
                 continue;
-            printf("%s%s %llu", sep, bc_dds_reject_names[r], (unsigned long long)rejected[r]);
+            printf("%s%s %llu", sep, bc_dds_reject_reason_name(r), (unsigned long long)rejected[r]);
             sep = ", ";
         }
         putchar(')');

@@ -7,13 +7,6 @@
 #include "etcs/onboard.h"
 #include "etcs/supervise.h"
 
-const char *const bc_dds_input_names[brakecurve_INPUT_KIND_COUNT] = {
-    "speed_position", "brake_pipe", "train_data", "movement_authority", "can"};
-
-const char *const bc_dds_reject_names[brakecurve_REJECT_REASON_COUNT] = {
-    "stale",   "out_of_range",   "nan",  "crc", "counter", "can_error",
-    "bus_off", "publisher_gone", "parse"};
-
 static const char *const target_kinds[] = {"eoa_svl", "loa", "mrsp"};
 static const char *const release_kinds[] = {"none", "fixed", "national", "onboard"};
 static const char *const model_sources[] = {"lambda", "gamma", "physics"};
@@ -96,9 +89,9 @@ static void health(json_t *o, const brakecurve_Health *h)
         set_int(j, "accepted", (json_int_t)in->accepted);
         json_t *rej = json_object();
         for (int r = 0; r < brakecurve_REJECT_REASON_COUNT; r++)
-            set_int(rej, bc_dds_reject_names[r], (json_int_t)in->rejected[r]);
+            set_int(rej, bc_dds_reject_reason_name(r), (json_int_t)in->rejected[r]);
         json_object_set_new(j, "rejected", rej);
-        json_object_set_new(inputs, bc_dds_input_names[k], j);
+        json_object_set_new(inputs, bc_dds_input_kind_name(k), j);
     }
     json_object_set_new(o, "inputs", inputs);
 }
