@@ -275,6 +275,7 @@ const DMI = (() => {
     $("sup-status").setAttribute("data-status", "none");
     $("dmi").setAttribute("data-status", "none");
     for (const c of ["tco", "sb", "eb"]) $("cmd-" + c).classList.remove("on");
+    for (const id of ["monitoring", "commands-text", "limits-text", "safe-text"]) $(id).textContent = "";
   }
   function unblank() { $("stale-mark").textContent = ""; }
 

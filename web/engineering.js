@@ -44,6 +44,12 @@ const ENG = (() => {
     return out;
   }
 
+  // The smallest round (1-2-5) tick at or above hi, about n steps from 0.
+  function niceMax(hi, n) {
+    const t = ticks(0, hi, n), step = t.length > 1 ? t[1] - t[0] : hi;
+    return Number((Math.ceil(hi / step - 1e-9) * step).toPrecision(12));
+  }
+
   function axes(svg, box, xr, yr, xTitle, yTitle) {
     const sx = (x) => box.l + (x - xr[0]) / (xr[1] - xr[0]) * (box.w - box.l - box.r);
     const sy = (y) => box.h - box.b - (y - yr[0]) / (yr[1] - yr[0]) * (box.h - box.t - box.b);
@@ -112,7 +118,7 @@ const ENG = (() => {
     if (lim && lim.v_est_mps != null) vmax = Math.max(vmax, lim.v_est_mps * KMH);
     if (!(vmax > 0)) vmax = 100;
     if (!(x1 > x0)) x1 = x0 + 1000;
-    const v1 = ticks(0, vmax * 1.2, 6).pop();
+    const v1 = niceMax(vmax * 1.1, 6);
     frame = { x0, x1, v1 };
     const { sx, sy } = axes(svg, { l: M.l, r: M.r, t: M.t, b: M.b, w: W, h: H }, [x0, x1], [0, v1],
                             "location along the track [m]", "speed [km/h]");
@@ -148,7 +154,7 @@ const ENG = (() => {
         if (loc == null) continue;
         el("line", { x1: sx(loc), y1: M.t, x2: sx(loc), y2: H - M.b, stroke: "#800", "stroke-width": 1.2,
                      "stroke-dasharray": name === "SvL" ? "3 3" : "" }, plot);
-        const t = el("text", { x: sx(loc) + 3, y: M.t + 12, class: "tick-label" }, plot);
+        const t = el("text", { x: sx(loc) + 3, y: M.t + (name === "SvL" ? 26 : 12), class: "tick-label" }, plot);
         t.textContent = name;
       }
     }
@@ -226,7 +232,7 @@ const ENG = (() => {
     let amax = 0.1, vmax = 10;
     for (const p of safe.concat(expected)) { amax = Math.max(amax, p[1]); vmax = Math.max(vmax, p[0]); }
     const { sx, sy } = axes(svg, { l: DM.l, r: DM.r, t: DM.t, b: DM.b, w: DW, h: DH },
-                            [0, ticks(0, vmax * 1.05, 8).pop()], [0, ticks(0, amax * 1.2, 5).pop()],
+                            [0, niceMax(vmax, 8)], [0, niceMax(amax * 1.05, 5)],
                             "speed [km/h]" + (t ? ` (A_safe: ${t.kind} target at ${t.location_m.toFixed(0)} m` +
                               (te ? `, A_expected: ${te.kind} at ${te.location_m.toFixed(0)} m)` : ")") : ""),
                             "deceleration [m/s\u00B2]");
@@ -243,5 +249,5 @@ const ENG = (() => {
 
   function resetTrail() { trail.length = 0; }
 
-  return { rebuild, moveFront, resetTrail, ticks, decelOf };
+  return { rebuild, moveFront, resetTrail, ticks, niceMax, decelOf };
 })();

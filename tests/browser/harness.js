@@ -87,7 +87,7 @@ function run(cmd, args, env) {
 async function launchBrowser(profileDir) {
   const { chromium } = require("playwright-core");
   const ctx = await chromium.launchPersistentContext(profileDir, {
-    executablePath: CHROMIUM, headless: true, args: CHROMIUM_FLAGS, viewport: { width: 1500, height: 1000 },
+    executablePath: CHROMIUM, headless: true, args: CHROMIUM_FLAGS, viewport: { width: 1500, height: 790 },
   });
   const page = ctx.pages()[0] || await ctx.newPage();
   return { ctx, page };
