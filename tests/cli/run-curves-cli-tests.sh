@@ -112,6 +112,14 @@ for label in "Lambda PasInP 100%" ">EBD<" ">SBD<" ">EBI<" ">SBI1<" ">SBI2<" ">W<
   grep -qF -- "$label" "$TMP/out" || bad "svg has $label"
 done
 ok "svg legend, title and axes"
+# the target's EoA / SvL (7000 m, the case's) and the indication point at the
+# train state's 160 km/h: the I column of the CSV at 160 km/h, 2682.014 m, to 1 m
+grep -qF ">EoA 7000 m<" "$TMP/out" && grep -qF ">SvL 7000 m<" "$TMP/out" && ok "svg: EoA and SvL marked" || bad "svg: no EoA/SvL marks"
+grep -qF ">indication point 2682 m before R<" "$TMP/out" && ok "svg: indication point at the train's speed" \
+  || bad "svg indication point: $(grep -o 'indication point[^<]*' "$TMP/out")"
+ticks=$(grep -o 'font-size="11" text-anchor="middle">[-0-9.]*<' "$TMP/out" | grep -o '>[-0-9.]*' | tr -d '>' | tr '\n' ' ')
+[ "$(echo "$ticks" | awk '{ s = $2 - $1; for (i = 2; i < NF; i++) if ($(i + 1) - $i != s) { print "uneven"; exit } m = s / 10 ^ int(log(s) / log(10)); print (m == 1 || m == 2 || m == 5) ? "round" : "not" }')" = round ] \
+  && ok "svg: distance ticks in equal 1-2-5 steps ($ticks)" || bad "svg distance ticks: $ticks"
 
 # --- --train: a gamma model derived from a train file (docs/gamma-physics.md "Using it")
 ROOT="$(cd "$(dirname "$0")/../.." && pwd)"

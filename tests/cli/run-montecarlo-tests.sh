@@ -43,9 +43,31 @@ expect_exit 0 "other seed" "$BC" montecarlo --train "$KOR" --v0-kmh 120 --brake 
 if [ "$(json_num mean_m "$TMP/out")" != "$mean" ]; then ok "another seed, another mean"; else bad "seed 12 gives the same mean"; fi
 
 expect_exit 0 "svg" "${MC[@]}" --svg "$TMP/h.svg"
-if [ -s "$TMP/h.svg" ] && grep -q "<svg" "$TMP/h.svg" && grep -q "</svg>" "$TMP/h.svg" && grep -q "stopping distance (m)" "$TMP/h.svg" && grep -q ">mean<" "$TMP/h.svg"; then
-  ok "svg histogram written"
+if [ -s "$TMP/h.svg" ] && grep -q "<svg" "$TMP/h.svg" && grep -q "</svg>" "$TMP/h.svg" && grep -q "stopping distance \[m\]" "$TMP/h.svg" && grep -q "stops per [0-9.]* m bin" "$TMP/h.svg"; then
+  ok "svg histogram written, axes with units"
 else bad "svg missing or incomplete"; fi
+# the mean and every quantile marked with its value in metres (the run's
+# JSON, the same for any thread count, to 0.1 m); the axes' tick labels
+# round: equal 1-2-5 steps (plot.c)
+python3 - "$TMP/t1.json" "$TMP/h.svg" > "$TMP/svgcheck" 2>&1 << 'PY'
+import json, math, re, sys
+r = json.load(open(sys.argv[1]))
+svg = open(sys.argv[2]).read()
+labels = re.findall(r'<text[^>]*>([^<]*)</text>', svg)
+assert "mean %.1f m" % r["mean_m"] in labels, "no mean label"
+for p, q in r["quantiles_m"].items():
+    want = "q%s %.1f m" % (p, q)
+    assert want in labels, "no label " + want
+for anchor in ("middle", "end"):
+    ticks = [float(t) for t in re.findall(r'font-size="11" text-anchor="%s">([-0-9.]+)</text>' % anchor, svg)]
+    steps = {round(b - a, 9) for a, b in zip(ticks, ticks[1:])}
+    assert len(ticks) >= 4 and len(steps) == 1, "%s ticks %s" % (anchor, ticks)
+    st = steps.pop()
+    m = st / 10 ** math.floor(math.log10(st))
+    assert min(abs(m - k) for k in (1, 2, 5)) < 1e-6, "step %g not 1-2-5" % st
+print("ok")
+PY
+[ "$(cat "$TMP/svgcheck")" = ok ] && ok "svg: mean and quantiles labelled in m, round 1-2-5 ticks" || bad "svg labels: $(cat "$TMP/svgcheck")"
 if grep -q "^mean " "$TMP/out"; then ok "text summary"; else bad "no text summary: $(cat "$TMP/out")"; fi
 
 # --sources: friction alone, then nothing (every stop the nominal one)
@@ -71,8 +93,10 @@ expect_exit 0 "check, two threads" "${FR[@]}" --check-curve --confidence 0.99 --
 if cmp -s "$TMP/out" "$TMP/c1.json"; then ok "check: same output for --threads 1 and 2"; else bad "check output differs between --threads 1 and 2"; fi
 # plain sampling cannot show 0.999 with 300 stops (Clopper-Pearson bound
 # >= 3 / 300): exit 3, text says so
-expect_exit 3 "check, plain, not shown" "${MC[@]}" --sources friction --check-curve --confidence 0.999 --method plain
+expect_exit 3 "check, plain, not shown" "${MC[@]}" --sources friction --check-curve --confidence 0.999 --method plain --svg "$TMP/c.svg"
 if grep -q "^curve not shown to hold" "$TMP/out" && grep -q "plain, 300 stops" "$TMP/out"; then ok "text check"; else bad "text check: $(cat "$TMP/out")"; fi
+grep -q ">checked curve [0-9.]* m (99.9 %)</text>" "$TMP/c.svg" && ok "svg: the checked curve distance marked" || bad "svg without the checked curve: $(grep -o 'checked[^<]*' "$TMP/c.svg")"
+! grep -q "checked curve" "$TMP/h.svg" && ok "svg without --check-curve: no curve marked" || bad "curve marked without --check-curve"
 
 expect_exit 0 "help" "$BC" montecarlo --help
 if grep -q -- "--correlation" "$TMP/out" && grep -q -- "--threads" "$TMP/out" && grep -q -- "--check-curve" "$TMP/out" && grep -q -- "--sources" "$TMP/out"; then ok "help documents options"; else bad "help incomplete"; fi

@@ -6,6 +6,7 @@ add_executable(bcurve
   cmd_curves.c
   curves_train.c
   curves_svg.c
+  plot.c
   cmd_watch.c
   dds_json.c
   cmd_display.c

@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "args.h"
+#include "plot.h"
 #include "gamma/gamma_physics.h"
 #include "io/train_file.h"
 #include "montecarlo/montecarlo.h"
@@ -333,15 +334,17 @@ static int parse_args(int argc, char **argv, mc_args *a)
     return 0;
 }
 
-/* Histogram: about sqrt(N) bins (10..60) over [min, max], the mean (solid)
- * and every reported quantile (dashed) marked and labelled. */
+/* Histogram: about sqrt(N) bins (10..60) over [min, max] on round 1-2-5
+ * axes (plot.h), the mean (solid) and every reported quantile (dashed)
+ * marked and labelled with its value in metres, and with --check-curve the
+ * checked curve distance. */
 static int write_svg(const char *path, const mc_args *a, const bc_train *t, const double *d,
-                     const bc_mc_result *r)
+                     const bc_mc_result *r, const bc_mc_check *c)
 {
     FILE *f = fopen(path, "w");
     if (!f)
         return -errno;
-    enum { W = 800, H = 480, L = 70, R = 20, T = 50, B = 60, MAXB = 60 };
+    enum { W = 800, H = 480, L = 70, R = 20, T = 60, B = 60, MAXB = 60 };
     int nb = (int)sqrt((double)r->n_runs);
     nb = nb < 10 ? 10 : (nb > MAXB ? MAXB : nb);
     long count[MAXB] = {0};
@@ -358,58 +361,45 @@ static int write_svg(const char *path, const mc_args *a, const bc_train *t, cons
         count[b]++;
         cmax = count[b] > cmax ? count[b] : cmax;
     }
-    const double pw = W - L - R, ph = H - T - B;
-#define XS(v) (L + ((v)-lo) / (hi - lo) * pw)
-#define YS(c) (T + ph - (double)(c) / (double)cmax * ph)
-    fprintf(f,
-            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%d\" height=\"%d\" "
-            "font-family=\"sans-serif\" font-size=\"12\">\n"
-            "<rect width=\"100%%\" height=\"100%%\" fill=\"white\"/>\n"
-            "<text x=\"%d\" y=\"20\" font-size=\"14\">",
-            W, H, L);
+    bc_plot p = {f, L, T, W - L - R, H - T - B, lo, hi, 0.0, (double)cmax, false};
+    if (c && isfinite(c->curve_m)) {
+        p.x_min = fmin(p.x_min, c->curve_m);
+        p.x_max = fmax(p.x_max, c->curve_m);
+    }
+    bc_plot_round_range(&p.x_min, &p.x_max, 8);
+    bc_plot_round_range(&p.y_min, &p.y_max, 5);
+    bc_plot_begin(f, W, H, t->name);
+    fprintf(f, "<text x=\"%d\" y=\"20\" font-size=\"14\">", L);
     bc_args_xml_text(f, t->name);
     fprintf(f,
             ": %s from %g km/h, %ld runs, seed %llu, correlation %g</text>\n"
             "<text x=\"%d\" y=\"38\">mean %.1f m, sd %.1f m</text>\n",
             bc_brake_mode_name(a->mode), a->v0_kmh, r->n_runs, a->seed, a->correlation, L,
             r->mean_m, r->sd_m);
-    for (int b = 0; b < nb; b++)
+    char ytitle[64];
+    snprintf(ytitle, sizeof ytitle, "stops per %.3g m bin", bw);
+    bc_plot_axes(&p, 8, 5, "stopping distance [m]", ytitle);
+    for (int b = 0; b < nb; b++) {
+        double x0 = bc_plot_px(&p, lo + b * bw), x1 = bc_plot_px(&p, lo + (b + 1) * bw);
+        double y = bc_plot_py(&p, (double)count[b]);
         fprintf(f,
                 "<rect x=\"%.2f\" y=\"%.2f\" width=\"%.2f\" height=\"%.2f\" fill=\"#8fb3d9\" "
                 "stroke=\"#3a6ea5\" stroke-width=\"0.5\"/>\n",
-                XS(lo + b * bw), YS(count[b]), pw / nb, (double)count[b] / (double)cmax * ph);
-    /* axes, ticks */
-    fprintf(f,
-            "<line x1=\"%d\" y1=\"%g\" x2=\"%d\" y2=\"%g\" stroke=\"black\"/>\n"
-            "<line x1=\"%d\" y1=\"%d\" x2=\"%d\" y2=\"%g\" stroke=\"black\"/>\n",
-            L, T + ph, W - R, T + ph, L, T, L, T + ph);
-    for (int k = 0; k <= 5; k++) {
-        const double v = lo + (hi - lo) * k / 5.0;
-        const long c = (long)llround((double)cmax * k / 5.0);
-        fprintf(f,
-                "<text x=\"%.2f\" y=\"%g\" text-anchor=\"middle\">%.0f</text>\n"
-                "<text x=\"%d\" y=\"%.2f\" text-anchor=\"end\">%ld</text>\n",
-                XS(v), T + ph + 18, v, L - 6, YS(c) + 4, c);
+                x0, y, x1 - x0, bc_plot_py(&p, 0.0) - y);
     }
-    fprintf(f,
-            "<text x=\"%g\" y=\"%d\" text-anchor=\"middle\">stopping distance (m)</text>\n"
-            "<text x=\"18\" y=\"%g\" text-anchor=\"middle\" transform=\"rotate(-90 18 %g)\">"
-            "stops per %.2f m bin</text>\n",
-            L + pw / 2, H - 15, T + ph / 2, T + ph / 2, bw);
-    fprintf(f,
-            "<line x1=\"%.2f\" y1=\"%d\" x2=\"%.2f\" y2=\"%g\" stroke=\"#c0392b\" "
-            "stroke-width=\"2\"/>\n<text x=\"%.2f\" y=\"%d\" fill=\"#c0392b\">mean</text>\n",
-            XS(r->mean_m), T, XS(r->mean_m), T + ph, XS(r->mean_m) + 3, T + 12);
-    for (int k = 0; k < r->n_quantiles; k++)
-        fprintf(f,
-                "<line x1=\"%.2f\" y1=\"%d\" x2=\"%.2f\" y2=\"%g\" stroke=\"#27ae60\" "
-                "stroke-dasharray=\"4 3\"/>\n<text x=\"%.2f\" y=\"%d\" fill=\"#27ae60\">"
-                "q%g</text>\n",
-                XS(r->q_m[k]), T, XS(r->q_m[k]), T + ph, XS(r->q_m[k]) + 3, T + 26 + 12 * (k % 3),
-                r->p[k]);
-    fputs("</svg>\n", f);
-#undef XS
-#undef YS
+    char label[96];
+    snprintf(label, sizeof label, "mean %.1f m", r->mean_m);
+    bc_plot_vline(&p, r->mean_m, "#c0392b", "", label, 0);
+    for (int k = 0; k < r->n_quantiles; k++) {
+        snprintf(label, sizeof label, "q%g %.1f m", r->p[k], r->q_m[k]);
+        bc_plot_vline(&p, r->q_m[k], "#27ae60", "4 3", label, 1 + k);
+    }
+    if (c && isfinite(c->curve_m)) {
+        snprintf(label, sizeof label, "checked curve %.1f m (%.10g %%)", c->curve_m,
+                 100.0 * c->confidence);
+        bc_plot_vline(&p, c->curve_m, "#6a0dad", "8 3", label, 1 + r->n_quantiles);
+    }
+    bc_plot_end(f);
     return fclose(f) == 0 ? 0 : -EIO;
 }
 
@@ -581,7 +571,7 @@ int bc_cmd_montecarlo(int argc, char **argv)
         bc_args_error(CMD, "simulation failed: %s", strerror(-rc));
         goto out;
     }
-    if (a.svg_path && (rc = write_svg(a.svg_path, &a, t, d, &r)) < 0) {
+    if (a.svg_path && (rc = write_svg(a.svg_path, &a, t, d, &r, a.check ? &c : NULL)) < 0) {
         bc_args_error(CMD, "--svg: cannot write '%s': %s", a.svg_path, strerror(-rc));
         goto out;
     }

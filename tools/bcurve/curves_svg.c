@@ -12,6 +12,7 @@
 #include "args.h"
 #include "curves_table.h"
 #include "physics/units.h"
+#include "plot.h"
 
 #define WIDTH 1000.0
 #define HEIGHT 640.0
@@ -20,20 +21,9 @@
 #define TOP 50.0
 #define BOTTOM 60.0
 
-typedef struct plot {
-    double x_min, x_max; /* distance before R [m] */
-    double v_max;        /* km/h */
-} plot;
-
-static double px_x(const plot *p, double x_m)
-{
-    return LEFT + (p->x_max - x_m) / (p->x_max - p->x_min) * (WIDTH - LEFT - RIGHT);
-}
-
-static double px_y(const plot *p, double v_kmh)
-{
-    return HEIGHT - BOTTOM - v_kmh / p->v_max * (HEIGHT - TOP - BOTTOM);
-}
+/* x: distance before R [m] (R at the right), y: speed [km/h] */
+#define px_x(p, x) bc_plot_px((p), (x))
+#define px_y(p, v) bc_plot_py((p), (v))
 
 typedef struct series {
     int col;
@@ -64,15 +54,7 @@ static bool series_shown(const curves_table *t, int col)
     return false;
 }
 
-/* 1, 2 or 5 times a power of ten, giving about n ticks over span. */
-static double nice_step(double span, int n)
-{
-    double raw = span / n, mag = pow(10.0, floor(log10(raw)));
-    double f = raw / mag;
-    return (f < 1.5 ? 1.0 : f < 3.5 ? 2.0 : f < 7.5 ? 5.0 : 10.0) * mag;
-}
-
-static void polyline_series(FILE *out, const plot *p, const curves_table *t, const series *s)
+static void polyline_series(FILE *out, const bc_plot *p, const curves_table *t, const series *s)
 {
     bool open = false;
     for (size_t i = 0; i < t->n_rows; i++) {
@@ -94,7 +76,7 @@ static void polyline_series(FILE *out, const plot *p, const curves_table *t, con
 }
 
 /* The MRSP (with the train's maximum speed) as a step line over the plot. */
-static void mrsp_line(FILE *out, const plot *p, const bc_limits_prep *prep)
+static void mrsp_line(FILE *out, const bc_plot *p, const bc_limits_prep *prep)
 {
     const bc_track *tr = &prep->ctx.sc.track;
     double R = prep->ctx.d_ref_m;
@@ -111,44 +93,57 @@ static void mrsp_line(FILE *out, const plot *p, const bc_limits_prep *prep)
     fputs("<polyline fill=\"none\" stroke=\"#000000\" stroke-width=\"2\" points=\"", out);
     for (int k = 0; k + 1 < n; k++) {
         double v = bc_mps_to_kmh(bc_limits_mrsp_at_mps(prep, 0.5 * (xs[k] + xs[k + 1])));
-        v = fmin(v, p->v_max);
+        v = fmin(v, p->y_max);
         fprintf(out, "%s%.2f,%.2f %.2f,%.2f", k ? " " : "", px_x(p, xs[k]), px_y(p, v),
                 px_x(p, xs[k + 1]), px_y(p, v));
     }
     fputs("\"/>\n", out);
 }
 
-static void axes(FILE *out, const plot *p)
+/* The speed at which column col of the table is x, or the x of col at the
+ * speed v_kmh by linear interpolation between rows; NaN outside. */
+static double column_at(const curves_table *t, int col, double v_kmh)
 {
-    double x0 = LEFT, x1 = WIDTH - RIGHT, y0 = HEIGHT - BOTTOM, y1 = TOP;
-    fprintf(out,
-            "<rect x=\"%.2f\" y=\"%.2f\" width=\"%.2f\" height=\"%.2f\" fill=\"none\" "
-            "stroke=\"#444444\"/>\n",
-            x0, y1, x1 - x0, y0 - y1);
-    double sx = nice_step(p->x_max - p->x_min, 8);
-    for (double x = ceil(p->x_min / sx) * sx; x <= p->x_max + 1e-9; x += sx) {
-        double X = px_x(p, x);
-        fprintf(out,
-                "<line x1=\"%.2f\" y1=\"%.2f\" x2=\"%.2f\" y2=\"%.2f\" stroke=\"#dddddd\"/>\n"
-                "<text x=\"%.2f\" y=\"%.2f\" font-size=\"11\" text-anchor=\"middle\">%g</text>\n",
-                X, y0, X, y1, X, y0 + 16, fabs(x) < 1e-9 ? 0.0 : x);
+    for (size_t i = 1; i < t->n_rows; i++) {
+        const double *a = t->rows[i - 1], *b = t->rows[i];
+        if (v_kmh < a[COL_V] || v_kmh > b[COL_V] || isnan(a[col]) || isnan(b[col]))
+            continue;
+        double f = b[COL_V] > a[COL_V] ? (v_kmh - a[COL_V]) / (b[COL_V] - a[COL_V]) : 0.0;
+        return a[col] + f * (b[col] - a[col]);
     }
-    double sv = nice_step(p->v_max, 8);
-    for (double v = 0; v <= p->v_max + 1e-9; v += sv) {
-        double Y = px_y(p, v);
-        fprintf(out,
-                "<line x1=\"%.2f\" y1=\"%.2f\" x2=\"%.2f\" y2=\"%.2f\" stroke=\"#dddddd\"/>\n"
-                "<text x=\"%.2f\" y=\"%.2f\" font-size=\"11\" text-anchor=\"end\">%g</text>\n",
-                x0, Y, x1, Y, x0 - 6, Y + 4, v);
+    return NAN;
+}
+
+/* The target's locations (EoA and SvL, or the LOA) and, for the
+ * scenario's train state, the train's front and the indication point (the
+ * I curve at the train's speed), with their distances in the labels. */
+static void markers(const bc_plot *p, const curves_table *t)
+{
+    const bc_limits_prep *prep = t->prep;
+    const bc_scenario *sc = &prep->ctx.sc;
+    const bc_target *tg = &sc->track.target;
+    double R = prep->ctx.d_ref_m;
+    char label[96];
+    if (tg->kind == BC_TARGET_EOA_SVL) {
+        snprintf(label, sizeof label, "EoA %.0f m", tg->eoa_m);
+        bc_plot_vline(p, R - tg->eoa_m, "#8b0000", "", label, 0);
+        snprintf(label, sizeof label, "SvL %.0f m", tg->svl_m);
+        bc_plot_vline(p, R - tg->svl_m, "#8b0000", "3,3", label, 1);
+    } else {
+        snprintf(label, sizeof label, "LOA %.0f m, %.0f km/h", tg->location_m,
+                 bc_mps_to_kmh(tg->speed_mps));
+        bc_plot_vline(p, R - tg->location_m, "#8b0000", "", label, 0);
     }
-    fprintf(out,
-            "<text x=\"%.2f\" y=\"%.2f\" font-size=\"13\" text-anchor=\"middle\">distance before "
-            "the target reference location R [m] (R at the right)</text>\n",
-            0.5 * (x0 + x1), HEIGHT - 18);
-    fprintf(out,
-            "<text x=\"20\" y=\"%.2f\" font-size=\"13\" text-anchor=\"middle\" "
-            "transform=\"rotate(-90 20 %.2f)\">speed [km/h]</text>\n",
-            0.5 * (y0 + y1), 0.5 * (y0 + y1));
+    double v = bc_mps_to_kmh(sc->state.v_mps);
+    if (!(v > 0))
+        return;
+    snprintf(label, sizeof label, "train %.0f m before R, %.0f km/h", R - sc->state.front_m, v);
+    bc_plot_point(p, R - sc->state.front_m, v, "#000000", label);
+    double di = column_at(t, COL_I, v);
+    if (!isnan(di)) {
+        snprintf(label, sizeof label, "indication point %.0f m before R", di);
+        bc_plot_point(p, di, v, "#1f77b4", label);
+    }
 }
 
 static void legend_entry(FILE *out, int k, const char *name, const char *color, bool dashed)
@@ -160,10 +155,11 @@ static void legend_entry(FILE *out, int k, const char *name, const char *color, 
             x, y, x + 28, y, color, dashed ? " stroke-dasharray=\"6,4\"" : "", x + 36, y + 4, name);
 }
 
-static void plot_range(const curves_table *t, const bool *shown, plot *ret)
+static void plot_range(FILE *out, const curves_table *t, const bool *shown, bc_plot *ret)
 {
     const bc_limits_prep *prep = t->prep;
-    plot p = {0.0, 0.0, 0.0};
+    bc_plot p = {out, LEFT, TOP, WIDTH - LEFT - RIGHT, HEIGHT - TOP - BOTTOM, 0.0, 0.0,
+                 0.0, 0.0,  true};
     for (size_t i = 0; i < t->n_rows; i++) {
         for (size_t s = 0; s < N_SERIES; s++) {
             double x = t->rows[i][all_series[s].col];
@@ -172,19 +168,24 @@ static void plot_range(const curves_table *t, const bool *shown, plot *ret)
             p.x_min = fmin(p.x_min, x);
             p.x_max = fmax(p.x_max, x);
         }
-        p.v_max = fmax(p.v_max, t->rows[i][COL_V]);
+        p.y_max = fmax(p.y_max, t->rows[i][COL_V]);
     }
     if (prep->has_release)
         p.x_max = fmax(p.x_max, prep->d_rsm_m);
+    /* the target's SvL in view (the train's front only if the curves reach it) */
+    const bc_scenario *sc = &prep->ctx.sc;
+    if (sc->track.target.kind == BC_TARGET_EOA_SVL)
+        p.x_min = fmin(p.x_min, prep->ctx.d_ref_m - sc->track.target.svl_m);
     double vm = bc_mps_to_kmh(bc_ctx_mrsp_max_mps(&prep->ctx));
-    p.v_max = fmax(p.v_max, fmin(vm, p.v_max > 0 ? p.v_max : vm)) * 1.05;
-    if (!(p.v_max > 0))
-        p.v_max = 10.0;
+    p.y_max = fmax(p.y_max, fmin(vm, p.y_max > 0 ? p.y_max : vm)) * 1.05;
+    if (!(p.y_max > 0))
+        p.y_max = 10.0;
     double span = p.x_max - p.x_min;
     if (!(span > 1.0))
-        span = 100.0;
-    p.x_min -= 0.02 * span;
-    p.x_max += 0.02 * span;
+        p.x_max = p.x_min + 100.0;
+    /* round 1-2-5 ends: the frame starts and ends on a tick */
+    bc_plot_round_range(&p.x_min, &p.x_max, 8);
+    bc_plot_round_range(&p.y_min, &p.y_max, 8);
     *ret = p;
 }
 
@@ -193,24 +194,18 @@ int bc__curves_write_svg(FILE *out, const curves_table *t)
     const bc_limits_prep *prep = t->prep;
     const bc_scenario *sc = &prep->ctx.sc;
     bool shown[N_SERIES];
-    plot p;
+    bc_plot p;
     for (size_t s = 0; s < N_SERIES; s++)
         shown[s] = series_shown(t, all_series[s].col);
-    plot_range(t, shown, &p);
+    plot_range(out, t, shown, &p);
 
-    fprintf(out,
-            "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" height=\"%.0f\" "
-            "viewBox=\"0 0 %.0f %.0f\" font-family=\"sans-serif\">\n"
-            "<rect width=\"100%%\" height=\"100%%\" fill=\"#ffffff\"/>\n"
-            "<title>",
-            WIDTH, HEIGHT, WIDTH, HEIGHT);
-    bc_args_xml_text(out, sc->name[0] ? sc->name : t->file);
-    fprintf(out, "</title>\n<text x=\"%.2f\" y=\"28\" font-size=\"16\" text-anchor=\"middle\">",
-            0.5 * WIDTH);
+    fputs("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n", out);
+    bc_plot_begin(out, WIDTH, HEIGHT, sc->name[0] ? sc->name : t->file);
+    fprintf(out, "<text x=\"%.2f\" y=\"28\" font-size=\"16\" text-anchor=\"middle\">", 0.5 * WIDTH);
     bc_args_xml_text(out, sc->name[0] ? sc->name : t->file);
     fputs("</text>\n", out);
-    axes(out, &p);
+    bc_plot_axes(&p, 8, 8, "distance before the target reference location R [m] (R at the right)",
+                 "speed [km/h]");
 
     int k = 0;
     mrsp_line(out, &p, prep);
@@ -231,9 +226,10 @@ int bc__curves_write_svg(FILE *out, const curves_table *t)
         fprintf(out,
                 "<line x1=\"%.2f\" y1=\"%.2f\" x2=\"%.2f\" y2=\"%.2f\" stroke=\"#17becf\" "
                 "stroke-width=\"1.5\" stroke-dasharray=\"6,4\"/>\n",
-                px_x(&p, prep->d_rsm_m), px_y(&p, 0.0), px_x(&p, prep->d_rsm_m), px_y(&p, p.v_max));
+                px_x(&p, prep->d_rsm_m), px_y(&p, 0.0), px_x(&p, prep->d_rsm_m), px_y(&p, p.y_max));
         legend_entry(out, k++, "RSM start", "#17becf", true);
     }
-    fputs("</svg>\n", out);
+    markers(&p, t);
+    bc_plot_end(out);
     return ferror(out) ? -EIO : 0;
 }
