@@ -361,6 +361,8 @@ static bool client_fill(client *c)
         memcpy(buf, retry, sizeof retry - 1);
         off = sizeof retry - 1;
         for (int k = 0; k < EV_KINDS; k++) {
+            if (!B.latest[k].text)
+                continue; /* no event of that topic yet */
             memcpy(buf + off, B.latest[k].text, B.latest[k].len);
             off += B.latest[k].len;
         }
@@ -426,7 +428,7 @@ static const web_file web_files[] = {
     {"/engineering.js", "engineering.js", "text/javascript; charset=utf-8"},
 };
 
-static char web_dir[PATH_MAX];
+static char web_dir[PATH_MAX + 64];
 
 static enum MHD_Result reply_text(struct MHD_Connection *conn, unsigned status, const char *text)
 {
@@ -442,8 +444,8 @@ static enum MHD_Result reply_text(struct MHD_Connection *conn, unsigned status, 
 
 static enum MHD_Result serve_file(struct MHD_Connection *conn, const web_file *wf)
 {
-    char path[PATH_MAX + 64];
-    snprintf(path, sizeof path, "%s/%s", web_dir, wf->file);
+    char path[sizeof web_dir + 64];
+    snprintf(path, sizeof path, "%.*s/%s", PATH_MAX, web_dir, wf->file);
     FILE *f = fopen(path, "rb");
     if (!f)
         return reply_text(conn, MHD_HTTP_NOT_FOUND, "not found\n");
@@ -516,8 +518,12 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *conn, const 
 static int find_web_dir(const char *given)
 {
     struct stat st;
-    char cand[PATH_MAX + 64];
+    char cand[sizeof web_dir];
     if (given) {
+        if (strlen(given) >= PATH_MAX) {
+            fprintf(stderr, "bcurve display: --web-dir: the path is too long\n");
+            return -1;
+        }
         snprintf(web_dir, sizeof web_dir, "%s", given);
     } else {
         char exe[PATH_MAX - 64];
@@ -531,14 +537,14 @@ static int find_web_dir(const char *given)
                 snprintf(cand, sizeof cand, "%s/../share/brakecurve/web/index.html", exe);
                 if (stat(cand, &st) == 0) {
                     cand[strlen(cand) - strlen("/index.html")] = '\0';
-                    snprintf(web_dir, sizeof web_dir, "%s", cand);
+                    memcpy(web_dir, cand, strlen(cand) + 1); /* same size */
                 }
             }
         }
         if (!web_dir[0])
             snprintf(web_dir, sizeof web_dir, "%s", BC_WEB_SOURCE_DIR);
     }
-    snprintf(cand, sizeof cand, "%s/index.html", web_dir);
+    snprintf(cand, sizeof cand, "%.*s/index.html", PATH_MAX, web_dir);
     if (stat(cand, &st) != 0 || !S_ISREG(st.st_mode)) {
         fprintf(stderr, "bcurve display: %s: no page there (index.html missing); give --web-dir\n",
                 web_dir);
