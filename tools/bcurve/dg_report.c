@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "args.h"
+#include "plot.h"
 
 static json_t *num(double v)
 {
@@ -242,46 +243,25 @@ static void chart(FILE *f, const char *title, const char *xl, const char *yl, co
         y0 -= 1;
         y1 += 1;
     }
-    double pad = 0.05 * (y1 - y0);
-    y0 -= pad;
-    y1 += pad;
-#define PX(x) (L + ((x)-x0) / (x1 - x0) * (W - L - R))
-#define PY(y) (H - B - ((y)-y0) / (y1 - y0) * (H - T - B))
-    fprintf(f,
-            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" height=\"%.0f\" "
-            "font-family=\"sans-serif\" font-size=\"11\">\n",
-            W, H);
+    /* round 1-2-5 ends, a grid and the units (plot.h) */
+    bc_plot p = {f, L, T, W - L - R, H - T - B, x0, x1, y0, y1, false};
+    bc_plot_round_range(&p.x_min, &p.x_max, 6);
+    bc_plot_round_range(&p.y_min, &p.y_max, 4);
+    bc_plot_begin(f, W, H + 6, title);
     fprintf(f, "<text x=\"%.0f\" y=\"16\" font-size=\"13\">", L);
     bc_args_xml_text(f, title);
     fprintf(f, "</text>\n");
     for (int k = 0; k < nb; k++)
         fprintf(f, "<rect x=\"%.1f\" y=\"%.0f\" width=\"%.1f\" height=\"%.0f\" fill=\"#fdd\"/>\n",
-                PX(b[k].x0), T, fmax(PX(b[k].x1) - PX(b[k].x0), 1.0), H - T - B);
-    fprintf(f,
-            "<rect x=\"%.0f\" y=\"%.0f\" width=\"%.0f\" height=\"%.0f\" fill=\"none\" "
-            "stroke=\"#888\"/>\n",
-            L, T, W - L - R, H - T - B);
-    for (int g = 0; g <= 4; g++) {
-        double xv = x0 + (x1 - x0) * g / 4.0, yv = y0 + (y1 - y0) * g / 4.0;
-        fprintf(f, "<text x=\"%.1f\" y=\"%.0f\" text-anchor=\"middle\">%.3g</text>\n", PX(xv),
-                H - B + 14, xv);
-        fprintf(f, "<text x=\"%.0f\" y=\"%.1f\" text-anchor=\"end\">%.3g</text>\n", L - 4,
-                PY(yv) + 4, yv);
-    }
-    fprintf(f, "<text x=\"%.0f\" y=\"%.0f\" text-anchor=\"middle\">", (L + W - R) / 2, H - 6);
-    bc_args_xml_text(f, xl);
-    fprintf(f,
-            "</text>\n<text x=\"12\" y=\"%.0f\" transform=\"rotate(-90 12 %.0f)\" "
-            "text-anchor=\"middle\">",
-            (T + H - B) / 2, (T + H - B) / 2);
-    bc_args_xml_text(f, yl);
-    fprintf(f, "</text>\n");
+                bc_plot_px(&p, b[k].x0), T,
+                fmax(bc_plot_px(&p, b[k].x1) - bc_plot_px(&p, b[k].x0), 1.0), H - T - B);
+    bc_plot_axes(&p, 6, 4, xl, yl);
     for (int k = 0; k < ns; k++) {
         fprintf(f, "<polyline fill=\"none\" stroke=\"%s\" stroke-width=\"1.4\"%s points=\"",
                 s[k].color, s[k].dashed ? " stroke-dasharray=\"5 3\"" : "");
         for (size_t i = 0; i < s[k].n; i++) {
             if (isfinite(s[k].x[i]) && isfinite(s[k].y[i]))
-                fprintf(f, "%.1f,%.1f ", PX(s[k].x[i]), PY(s[k].y[i]));
+                fprintf(f, "%.1f,%.1f ", bc_plot_px(&p, s[k].x[i]), bc_plot_py(&p, s[k].y[i]));
         }
         fprintf(f,
                 "\"/>\n<line x1=\"%.0f\" y1=\"%.0f\" x2=\"%.0f\" y2=\"%.0f\" stroke=\"%s\"%s/>"
@@ -291,16 +271,14 @@ static void chart(FILE *f, const char *title, const char *xl, const char *yl, co
         bc_args_xml_text(f, s[k].label);
         fprintf(f, "</text>\n");
     }
-    fprintf(f, "</svg>\n");
-#undef PX
-#undef PY
+    bc_plot_end(f);
 }
 
 static void scores_chart(FILE *f, const bc_dg_result *r)
 {
     const bc_dg_effect_def *d = bc_dg_effect_defs();
     const double W = 640, row = 18;
-    double H = 40 + row * r->n_candidates, lo = 0.0;
+    double H = 70 + row * r->n_candidates, lo = 0.0;
     for (int i = 0; i < r->n_candidates; i++)
         lo = fmin(lo, r->candidates[i].delta_bic);
     double hi = 20.0, L = 250, R = 70;
@@ -325,8 +303,17 @@ static void scores_chart(FILE *f, const bc_dg_result *r)
     fprintf(f,
             "<line x1=\"%.1f\" y1=\"20\" x2=\"%.1f\" y2=\"%.0f\" stroke=\"#000\"/>\n"
             "<line x1=\"%.1f\" y1=\"20\" x2=\"%.1f\" y2=\"%.0f\" stroke=\"#c00\" "
-            "stroke-dasharray=\"4 3\"/>\n</svg>\n",
-            SX(0.0), SX(0.0), H, SX(-BC_DG_DECISIVE_BIC), SX(-BC_DG_DECISIVE_BIC), H);
+            "stroke-dasharray=\"4 3\"/>\n",
+            SX(0.0), SX(0.0), H - 30, SX(-BC_DG_DECISIVE_BIC), SX(-BC_DG_DECISIVE_BIC), H - 30);
+    /* the delta BIC scale: round 1-2-5 ticks (plot.h) */
+    double st = bc_plot_step(hi - lo, 6);
+    for (double v = ceil(lo / st - 1e-9) * st; v <= hi + st * 1e-9; v += st)
+        fprintf(f,
+                "<line x1=\"%.1f\" y1=\"%.0f\" x2=\"%.1f\" y2=\"%.0f\" stroke=\"#444\"/>"
+                "<text x=\"%.1f\" y=\"%.0f\" text-anchor=\"middle\">%.0f</text>\n",
+                SX(v), H - 30, SX(v), H - 26, SX(v), H - 16, fabs(v) < 1e-9 ? 0.0 : v);
+    fprintf(f, "<text x=\"%.1f\" y=\"%.0f\" text-anchor=\"middle\">delta BIC [-]</text>\n</svg>\n",
+            SX(0.5 * (lo + hi)), H - 3);
 #undef SX
 }
 
