@@ -4,14 +4,14 @@
  * of train ID would (lib/ddsio/dds.h). CYCLONEDDS_URI comes from the caller.
  *
  * usage: dds_pub_limits --domain N --train-id ID [--wait-readers K]
- *                       [--health] [--linger-s S] STATUS...
+ *                       [--health] [--curves] [--linger-s S] [--security DIR] STATUS...
  * STATUS: normal, indication, overspeed, warning, intervention.
  * --wait-readers K (default 1): first wait (up to 10 s) until K readers
  * match; --health: publish one Health sample after the limits; --curves:
  * one BrakingCurves sample after them (an EOA at 2000 m, three speeds), once
- * one curves reader matched;
- * --linger-s:
- * stay S seconds after publishing (a late joiner gets the last sample).
+ * one curves reader matched; --linger-s: stay S seconds after publishing (a
+ * late joiner gets the last sample); --security DIR: DDS Security with the
+ * identity bundle DIR (docs/security.md).
  * Prints "published N" on stdout when done. Exit: 0, 1 DDS failed or no
  * reader matched in time, 2 wrong arguments. */
 #include <errno.h>
@@ -21,6 +21,7 @@
 #include <string.h>
 
 #include "ddsio/dds.h"
+#include "ddsio/dds_security.h"
 
 #define MAX_SAMPLES 64
 #define ACK_TIMEOUT_NS DDS_SECS(5)
@@ -97,6 +98,7 @@ int main(int argc, char **argv)
     long domain = -1, wait_readers = 1;
     double linger_s = 0;
     bool health = false, curves = false;
+    const char *security = NULL;
     brakecurve_SupervisionStatus st[MAX_SAMPLES];
     int n = 0;
     for (int i = 1; i < argc; i++) {
@@ -108,6 +110,8 @@ int main(int argc, char **argv)
             wait_readers = strtol(argv[++i], NULL, 10);
         } else if (strcmp(argv[i], "--linger-s") == 0 && i + 1 < argc) {
             linger_s = strtod(argv[++i], NULL);
+        } else if (strcmp(argv[i], "--security") == 0 && i + 1 < argc) {
+            security = argv[++i];
         } else if (strcmp(argv[i], "--health") == 0) {
             health = true;
         } else if (strcmp(argv[i], "--curves") == 0) {
@@ -129,9 +133,16 @@ int main(int argc, char **argv)
     cfg.train_id = train;
     cfg.domain_id = (int)domain;
     cfg.readers = 0;
-    cfg.writers = BC_DDS_BIT(BC_DDS_SUPERVISION_LIMITS) | BC_DDS_BIT(BC_DDS_HEALTH) |
-                  BC_DDS_BIT(BC_DDS_BRAKING_CURVES);
-    bc_dds dds;
+    cfg.writers = BC_DDS_BIT(BC_DDS_SUPERVISION_LIMITS) | BC_DDS_BIT(BC_DDS_HEALTH);
+    if (curves) /* only then: an identity may lack the grant */
+        cfg.writers |= BC_DDS_BIT(BC_DDS_BRAKING_CURVES);
+    static bc_dds_security sec;
+    char err[BC_DDS_SECURITY_PATH_MAX + 200];
+    if (security && bc_dds_config_secure(&cfg, security, &sec, err, sizeof err) < 0) {
+        fprintf(stderr, "dds_pub_limits: --security %s: %s\n", security, err);
+        return 1;
+    }
+    static bc_dds dds;
     int rc = bc_dds_open(&dds, &cfg);
     if (rc < 0) {
         fprintf(stderr, "dds_pub_limits: open: %s\n", strerror(-rc));

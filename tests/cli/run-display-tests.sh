@@ -7,7 +7,7 @@
 # another process (tests/dds_pub_limits.c) forwarded. DDS on the loopback
 # only, domain DOMAIN, a discovery tag of its own.
 # Also the example subscriber (examples/limits_subscriber.c) on the same
-# samples.
+# samples, and the subscribe-only display identity of DDS Security.
 # Usage: run-display-tests.sh BCURVE BRAKECURVED SOURCE_DIR DDS_PUB_LIMITS DOMAIN EXAMPLE
 set -u
 BC="$1"
@@ -53,7 +53,7 @@ expect_exit 0 "bcurve --help" "$BC" --help
 grep -q "^  display " "$TMP/out" && ok "help lists display" || bad "help lists display"
 expect_exit 0 "display --help" "$BC" display --help
 missing=""
-for opt in --train-id --domain --listen --record --rate --web-dir --timeout-s --help 127.0.0.1:8080 /events CYCLONEDDS_URI; do
+for opt in --train-id --domain --listen --record --rate --web-dir --timeout-s --security --help 127.0.0.1:8080 /events CYCLONEDDS_URI; do
   grep -q -- "$opt" "$TMP/out" || missing="$missing $opt"
 done
 [ -z "$missing" ] && ok "display --help documents every option and the default address" || bad "display --help lacks$missing"
@@ -154,5 +154,28 @@ kill "$disp_pid" 2> /dev/null
 wait "$disp_pid"
 rc=$?
 [ "$rc" -eq 0 ] && ok "SIGTERM ends the display: exit 0" || bad "display exit $rc after SIGTERM"
+
+# --- DDS Security: the subscribe-only display identity of the test PKI
+# (scripts/make-test-pki, docs/security.md) gets what the daemon identity
+# publishes, on domain DOMAIN+1; with --record, --security is refused
+D2=$((DOMAIN + 1))
+if command -v openssl > /dev/null && "$SRC/scripts/make-test-pki" "$TMP/pki" --domains "$D2-$D2" > /dev/null 2> "$TMP/pki.err"; then
+  display_bg "$TMP/d3" --train-id tr-s --domain "$D2" --security "$TMP/pki/display" --timeout-s 20
+  [ -n "$url" ] && ok "secured display listening" || bad "secured display: $(cat "$TMP/d3.err")"
+  curl -sN --max-time 8 "${url}events" > "$TMP/secev" 2> /dev/null &
+  curl_pid=$!
+  pids+=("$curl_pid")
+  sleep 1
+  expect_exit 0 "daemon identity publishes 2 limits" "$PUB" --domain "$D2" --train-id tr-s --security "$TMP/pki/daemon" normal warning
+  wait "$curl_pid"
+  n=$(grep -c '^event: SupervisionLimits$' "$TMP/secev")
+  [ "$n" -eq 2 ] && ok "the display identity receives the daemon identity's limits" || bad "secured: $n limits events; $(cat "$TMP/d3.err")"
+  kill "$disp_pid" 2> /dev/null
+  wait "$disp_pid" 2> /dev/null
+else
+  bad "make-test-pki: $(cat "$TMP/pki.err")"
+fi
+expect_exit 2 "display --record with --security" "$BC" display --record "$TMP/rec.jsonl" --security "$TMP/pki/display"
+error_contract "display --record with --security"
 
 finish

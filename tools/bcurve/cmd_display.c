@@ -6,10 +6,9 @@
  * "/events": one event per sample, named by its topic, its data one JSON
  * line (dds_json.h; a record's lines as they are).
  *
- * It only subscribes: the DDS handle has readers and no writer, so a DDS
- * Security permissions document that grants this identity subscribe
- * rights only is enough (the security configuration comes with
- * CYCLONEDDS_URI, docs/display.md).
+ * It only subscribes: the DDS handle has readers and no writer, so the
+ * subscribe-only `display` identity of DDS Security is enough (--security,
+ * docs/security.md).
  *
  * Threads: the main thread takes the samples (or reads the record) and
  * puts each event into a ring of the last DISPLAY_RING events; every SSE
@@ -50,6 +49,7 @@
 static const char help[] =
     "usage: bcurve display [--train-id ID] [--domain N] [--listen ADDR:PORT]\n"
     "                      [--record FILE [--rate X]] [--web-dir DIR] [--timeout-s T]\n"
+    "                      [--security DIR]\n"
     "\n"
     "The live braking-curve display (docs/display.md): subscribe to one train's\n"
     "SupervisionLimits, BrakingCurves, TrackProfile, Health, SpeedPosition and\n"
@@ -72,6 +72,8 @@ static const char help[] =
     "                     else the source tree's web/)\n"
     "  --timeout-s T      exit after T seconds, 0 < T <= 86400 (default: until SIGINT\n"
     "                     or SIGTERM)\n"
+    "  --security DIR     DDS Security with the identity bundle DIR (docs/security.md):\n"
+    "                     the subscribe-only display identity is enough\n"
     "  --help             this text\n"
     "\n"
     "Once listening it prints \"bcurve display: http://ADDR:PORT/\" on stdout.\n"
@@ -86,6 +88,7 @@ typedef struct display_args {
     double rate;
     const char *web_dir;
     double timeout_s;
+    const char *security; /* identity bundle, NULL: none */
 } display_args;
 
 static volatile sig_atomic_t interrupted;
@@ -106,7 +109,8 @@ static int parse(int argc, char **argv, display_args *ret)
                       .record = NULL,
                       .rate = 1.0,
                       .web_dir = NULL,
-                      .timeout_s = 0};
+                      .timeout_s = 0,
+                      .security = NULL};
     bool seen_domain = false, seen_rate = false;
     for (int i = 1; i < argc; i++) {
         const char *val = NULL;
@@ -149,6 +153,10 @@ static int parse(int argc, char **argv, display_args *ret)
             if (m < 0)
                 return -1;
             a.web_dir = val;
+        } else if ((m = BC_ARGS_OPT("--security")) != 0) {
+            if (m < 0)
+                return -1;
+            a.security = val;
         } else if ((m = BC_ARGS_OPT("--timeout-s")) != 0) {
             if (m < 0 || bc_args_number_in(CMD, "--timeout-s", val, 0, 86400, &x) < 0)
                 return -1;
@@ -168,6 +176,10 @@ static int parse(int argc, char **argv, display_args *ret)
     }
     if (a.record && seen_domain) {
         bc_args_error(CMD, "--domain: not with --record (no DDS)");
+        return -1;
+    }
+    if (a.record && a.security) {
+        bc_args_error(CMD, "--security: not with --record (no DDS)");
         return -1;
     }
     if (!a.record && seen_rate) {
@@ -601,6 +613,8 @@ static int run_dds(const display_args *a, int64_t deadline_ns)
         cfg.readers |= BC_DDS_BIT(dds_topics[i]);
     cfg.writers = 0; /* subscribe only */
     cfg.reader_depth = DISPLAY_DEPTH;
+    if (bc_args_dds_security(CMD, a->security, &cfg) < 0)
+        return BC_EXIT_FAILURE;
     static bc_dds dds;
     int rc = bc_dds_open(&dds, &cfg);
     if (rc < 0) {
