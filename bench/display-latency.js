@@ -21,14 +21,8 @@ const [, , DAEMON, BCURVE, DOMAIN = "121"] = process.argv;
 async function main() {
   const why = H.missing();
   if (why) { console.log("SKIP: " + why); process.exit(77); }
-  const dir = H.tmpdir("bench-display");
-  const env = H.ddsEnv("bc-bench-display");
-  const demo = H.prepareDemo(SRC, dir, Number(DOMAIN), 100, 125);
-  const disp = await H.startDisplay(BCURVE, ["--train-id", "demo", "--domain", DOMAIN], env);
-  const { ctx, page } = await H.launchBrowser(path.join(dir, "profile"));
+  const { env, demo, page, close } = await H.openDemoPage("bench-display", SRC, BCURVE, DOMAIN, 100, 125);
   try {
-    await page.goto(disp.url);
-    await page.waitForSelector("#dmi");
     await page.evaluate(() => {
       window.__lat = [];
       window.__dom = [];
@@ -51,9 +45,7 @@ async function main() {
     console.log(`display_dom_update_ms_p99: ${f(H.quantile(dom, 0.99))}`);
     console.log(`display_latency_target_ms_p99: 100 (${H.quantile(lat, 0.99) <= 100 ? "met" : "NOT met"})`);
   } finally {
-    await ctx.close();
-    disp.proc.kill("SIGTERM");
-    require("fs").rmSync(dir, { recursive: true, force: true });
+    await close();
   }
 }
 

@@ -31,15 +31,9 @@ async function main() {
   const why = H.missing();
   if (why) { console.log("SKIP: " + why); process.exit(77); }
   fs.mkdirSync(OUTDIR, { recursive: true });
-  const dir = H.tmpdir("browser");
-  const env = H.ddsEnv("bc-browser");
-  const demo = H.prepareDemo(SRC, dir, Number(DOMAIN), 111, 123);
+  const { dir, env, demo, page, close } = await H.openDemoPage("browser", SRC, BCURVE, DOMAIN, 111, 123);
   const record = path.join(dir, "record.jsonl");
-  const disp = await H.startDisplay(BCURVE, ["--train-id", "demo", "--domain", DOMAIN], env);
-  const { ctx, page } = await H.launchBrowser(path.join(dir, "profile"));
   try {
-    await page.goto(disp.url);
-    await page.waitForSelector("#dmi");
     // Every DOM update of the DMI, as the page shows it.
     await page.evaluate(() => {
       window.__obs = [];
@@ -115,9 +109,7 @@ async function main() {
     const overlay = await page.evaluate(() => getComputedStyle(document.getElementById("stale-overlay")).display);
     if (overlay !== "none") ok("the stale overlay is visible"); else bad("stale overlay hidden");
   } finally {
-    await ctx.close();
-    disp.proc.kill("SIGTERM");
-    fs.rmSync(dir, { recursive: true, force: true });
+    await close();
   }
   console.log(`${pass} passed, ${fail} failed`);
   process.exit(fail === 0 ? 0 : 1);

@@ -93,6 +93,26 @@ async function launchBrowser(profileDir) {
   return { ctx, page };
 }
 
+// The whole set-up: a scratch folder, loopback DDS with a tag of its own,
+// the demo's approach between log times fromS and toS on domain, `bcurve
+// display` of train demo on it, chromium on the page (loaded). Resolves
+// with { dir, env, demo, disp, ctx, page }; close() ends it all.
+async function openDemoPage(tag, src, bcurve, domain, fromS, toS) {
+  const dir = tmpdir(tag);
+  const env = ddsEnv("bc-" + tag);
+  const demo = prepareDemo(src, dir, Number(domain), fromS, toS);
+  const disp = await startDisplay(bcurve, ["--train-id", "demo", "--domain", String(domain)], env);
+  const { ctx, page } = await launchBrowser(path.join(dir, "profile"));
+  await page.goto(disp.url);
+  await page.waitForSelector("#dmi");
+  const close = async () => {
+    await ctx.close();
+    disp.proc.kill("SIGTERM");
+    fs.rmSync(dir, { recursive: true, force: true });
+  };
+  return { dir, env, demo, disp, ctx, page, close };
+}
+
 // The record's SupervisionLimits by cycle.
 function readRecord(file) {
   const byCycle = new Map();
@@ -109,4 +129,5 @@ function quantile(sorted, q) {
   return sorted[Math.min(sorted.length - 1, Math.ceil(q * sorted.length) - 1)];
 }
 
-module.exports = { missing, tmpdir, prepareDemo, ddsEnv, startDisplay, run, launchBrowser, readRecord, quantile };
+module.exports = { missing, tmpdir, prepareDemo, ddsEnv, startDisplay, run, launchBrowser, openDemoPage, readRecord,
+                   quantile };

@@ -16,14 +16,8 @@ SRC="$3"
 PUB="$4"
 DOMAIN="$5"
 EXAMPLE="$6"
-TMP="$(mktemp -d)"
-pids=()
-cleanup() {
-  for p in "${pids[@]}"; do kill "$p" 2> /dev/null; done
-  rm -rf "$TMP"
-}
-trap cleanup EXIT
 . "$SRC/tests/cli/lib.sh"
+scratch_dir
 dds_loopback bc-cli_display
 
 error_contract() {

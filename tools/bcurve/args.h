@@ -49,6 +49,9 @@ int bc_args_brake_mode(const char *cmd, const char *option, const char *text, in
 int bc_args_set(const char *cmd, const char *option, const char *text, const char **sets, size_t *n,
                 size_t max);
 
+/* Install handler for SIGINT and SIGTERM (a monitor's "stop" request). */
+void bc_args_on_stop_signals(void (*handler)(int));
+
 /* Write s as SVG/XML text (&, <, >, " escaped). */
 void bc_args_xml_text(FILE *out, const char *s);
 

@@ -768,12 +768,7 @@ int bc_cmd_display(int argc, char **argv)
     if (find_web_dir(a.web_dir) < 0)
         return BC_EXIT_FAILURE;
 
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
+    bc_args_on_stop_signals(on_signal);
     signal(SIGPIPE, SIG_IGN);
 
     unsigned flags =

@@ -342,12 +342,7 @@ int bc_cmd_watch(int argc, char **argv)
         return BC_EXIT_FAILURE;
     }
 
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
+    bc_args_on_stop_signals(on_signal);
 
     const int64_t start_ns = ddsrt_time_monotonic().v;
     const int64_t timeout_ns = a.timeout_s > 0 ? (int64_t)(a.timeout_s * 1e9) : -1;
