@@ -7,7 +7,6 @@
 "use strict";
 
 const DMI = (() => {
-  const SVGNS = "http://www.w3.org/2000/svg";
   const C = {
     grey: "rgb(195,195,195)", mgrey: "rgb(150,150,150)", dgrey: "rgb(85,85,85)",
     yellow: "rgb(223,223,0)", orange: "rgb(234,145,0)", red: "rgb(191,0,2)",
@@ -18,14 +17,7 @@ const DMI = (() => {
   const KMH = 3.6;
   let vmaxDial = 140;               // 140, 180, 250 or 400 km/h (015560 dial ranges)
 
-  function el(name, attrs, parent) {
-    const e = document.createElementNS(SVGNS, name);
-    for (const k in attrs) e.setAttribute(k, attrs[k]);
-    if (parent) parent.appendChild(e);
-    return e;
-  }
-  function clear(g) { while (g.firstChild) g.removeChild(g.firstChild); }
-  const $ = (id) => document.getElementById(id);
+  const { el, clear, $ } = SVG;
 
   // Dial angle of a speed [km/h]: 0 at -144 deg, vmaxDial at +144 deg
   // (clockwise from the top).

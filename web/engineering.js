@@ -8,7 +8,7 @@
 "use strict";
 
 const ENG = (() => {
-  const SVGNS = "http://www.w3.org/2000/svg";
+  const SVGNS = SVG.NS; // the legend swatches are SVG elements in HTML
   const KMH = 3.6;
   const W = 820, H = 430, M = { l: 62, r: 18, t: 14, b: 46 };
   const DW = 820, DH = 230, DM = { l: 62, r: 18, t: 12, b: 42 };
@@ -24,14 +24,7 @@ const ENG = (() => {
   let frame = null;      // {x0, x1, v1}
   const trail = [];      // recent (front [m], v [km/h]) of this feed
 
-  function el(name, attrs, parent) {
-    const e = document.createElementNS(SVGNS, name);
-    for (const k in attrs) e.setAttribute(k, attrs[k]);
-    if (parent) parent.appendChild(e);
-    return e;
-  }
-  function clear(g) { while (g.firstChild) g.removeChild(g.firstChild); }
-  const $ = (id) => document.getElementById(id);
+  const { el, clear, $ } = SVG;
 
   // Round ticks of 1, 2 or 5 times a power of ten, about n of them.
   function ticks(lo, hi, n) {

@@ -77,7 +77,7 @@ display_bg "$TMP/d1" --record "$TMP/rec.jsonl" --rate 10 --timeout-s 8
 case "$url" in http://127.0.0.1:*/) ok "on the loopback address asked for" ;; *) bad "address $url" ;; esac
 code=$(curl -s -o "$TMP/index" -w '%{http_code} %{content_type}' "$url")
 [ "$code" = "200 text/html; charset=utf-8" ] && grep -q "DMI view" "$TMP/index" && ok "/ serves the page" || bad "/: $code"
-for f in display.js dmi.js engineering.js display.css; do
+for f in display.js svg.js dmi.js engineering.js display.css; do
   cmp -s <(curl -s "$url$f") "$SRC/web/$f" && ok "/$f is web/$f" || bad "/$f differs from web/$f"
 done
 code=$(curl -s -o /dev/null -w '%{http_code}' "${url}nope")

@@ -40,6 +40,7 @@ install(FILES
   ${PROJECT_SOURCE_DIR}/web/index.html
   ${PROJECT_SOURCE_DIR}/web/display.css
   ${PROJECT_SOURCE_DIR}/web/display.js
+  ${PROJECT_SOURCE_DIR}/web/svg.js
   ${PROJECT_SOURCE_DIR}/web/dmi.js
   ${PROJECT_SOURCE_DIR}/web/engineering.js
   DESTINATION ${CMAKE_INSTALL_DATADIR}/brakecurve/web)

@@ -436,6 +436,7 @@ static const web_file web_files[] = {
     {"/index.html", "index.html", "text/html; charset=utf-8"},
     {"/display.css", "display.css", "text/css; charset=utf-8"},
     {"/display.js", "display.js", "text/javascript; charset=utf-8"},
+    {"/svg.js", "svg.js", "text/javascript; charset=utf-8"},
     {"/dmi.js", "dmi.js", "text/javascript; charset=utf-8"},
     {"/engineering.js", "engineering.js", "text/javascript; charset=utf-8"},
 };
