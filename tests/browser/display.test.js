@@ -9,7 +9,9 @@
 //    next to it (one cycle of tolerance), and the page showed at least 90 %
 //    of the recorded cycles (none lost on the way);
 //  * when the daemon stops, the page shows the stale state within 1 s of the
-//    last sample and no speed any more.
+//    last sample and no speed any more;
+//  * the engineering view draws every target's curves, the TrackProfile's
+//    MRSP and the front's confidence band, with a legend of every style.
 // Screenshots of each status and of the stale state go to OUTDIR.
 // Usage: node display.test.js BRAKECURVED BCURVE SOURCE_DIR DOMAIN OUTDIR
 // Exit 0 pass, 1 fail, 77 skipped (no chromium or no node_modules).
@@ -108,6 +110,30 @@ async function main() {
     else bad("no stale state within 1 s of the last sample: " + JSON.stringify({ last, feed }));
     const overlay = await page.evaluate(() => getComputedStyle(document.getElementById("stale-overlay")).display);
     if (overlay !== "none") ok("the stale overlay is visible"); else bad("stale overlay hidden");
+
+    // 4. the engineering view: every target's curves, the MRSP of the
+    // TrackProfile (the demo's 100 km/h from 0 m, 40 km/h from 3000 m), the
+    // front's confidence band
+    const eng = await page.evaluate(() => {
+      const S = window.bcDisplay;
+      const groups = [...document.querySelectorAll("#eng g.target")];
+      return {
+        targets: S.curves ? S.curves.targets.length : 0,
+        drawn: groups.map((g) => [...g.querySelectorAll("polyline")].map((p) => p.getAttribute("data-curve")).sort()),
+        mrsp: S.track ? S.track.mrsp.map((m) => [m.from_m, Math.round(m.speed_mps * 3.6)]) : null,
+        band: Number(document.getElementById("eng-front-band").getAttribute("width")),
+        legend: document.getElementById("eng-legend").textContent,
+      };
+    });
+    const everyTarget = eng.targets > 0 && eng.drawn.length === eng.targets &&
+      eng.drawn.every((c) => ["EBD", "EBI", "I", "P", "W"].every((k) => c.includes(k)));
+    if (everyTarget) ok(`engineering view: ${eng.targets} targets, each with EBD EBI W P I (${JSON.stringify(eng.drawn)})`);
+    else bad("engineering view curves: " + JSON.stringify(eng));
+    if (JSON.stringify(eng.mrsp) === JSON.stringify([[0, 100], [3000, 40]])) ok("the TrackProfile's MRSP: 100 km/h from 0 m, 40 km/h from 3000 m");
+    else bad("MRSP " + JSON.stringify(eng.mrsp));
+    if (eng.band > 0 && ["EBD", "SBD", "EBI", "SBI1", "W", "P", "I", "MRSP", "release speed", "confidence interval"].every((k) => eng.legend.includes(k)))
+      ok("the front's confidence band is drawn and the legend names every curve");
+    else bad("band " + eng.band + ", legend " + eng.legend);
   } finally {
     await close();
   }
