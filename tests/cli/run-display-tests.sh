@@ -75,6 +75,10 @@ expect_exit 0 "daemon record of 20 s" "$D" --config "$SRC/sim-feeds/demo/demo.co
 display_bg "$TMP/d1" --record "$TMP/rec.jsonl" --rate 10 --timeout-s 8
 [ -n "$url" ] && ok "listening: $url" || bad "no address printed: $(cat "$TMP/d1.err")"
 case "$url" in http://127.0.0.1:*/) ok "on the loopback address asked for" ;; *) bad "address $url" ;; esac
+port=${url#http://127.0.0.1:}
+port=${port%/}
+expect_exit 1 "a second display on the same port" "$BC" display --record "$TMP/rec.jsonl" --listen "127.0.0.1:$port" --timeout-s 1
+grep -q "cannot listen on 127.0.0.1:$port" "$TMP/err" && ok "the address in use named" || bad "address in use: $(cat "$TMP/err")"
 code=$(curl -s -o "$TMP/index" -w '%{http_code} %{content_type}' "$url")
 [ "$code" = "200 text/html; charset=utf-8" ] && grep -q "DMI view" "$TMP/index" && ok "/ serves the page" || bad "/: $code"
 for f in display.js svg.js dmi.js engineering.js display.css; do

@@ -772,8 +772,9 @@ int bc_cmd_display(int argc, char **argv)
     bc_args_on_stop_signals(on_signal);
     signal(SIGPIPE, SIG_IGN);
 
-    unsigned flags =
-        MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_THREAD_PER_CONNECTION | MHD_USE_ERROR_LOG;
+    /* no MHD_USE_ERROR_LOG: a client closing its event stream is normal,
+     * and a failure to listen is reported below */
+    unsigned flags = MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_THREAD_PER_CONNECTION;
     if (addr.ss_family == AF_INET6)
         flags |= MHD_USE_IPv6;
     struct MHD_Daemon *httpd = MHD_start_daemon(flags, 0, NULL, NULL, on_request, NULL,
