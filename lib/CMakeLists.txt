@@ -43,6 +43,7 @@ add_library(bc_etcs STATIC
   etcs/limits.c
   etcs/targets.c
   etcs/onboard.c
+  etcs/latch.c
   etcs/supervise.c
   etcs/sbfeedback.c
 )
@@ -144,9 +145,10 @@ target_link_libraries(bc_diagnose PUBLIC bc_io bc_physics bc_stats m)
 add_library(bc_dds STATIC
   ddsio/dds.c
   ddsio/dds_security.c
+  ddsio/decode.c
 )
 target_include_directories(bc_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(bc_dds PUBLIC bc_idl_types PRIVATE bc_etcs)
+target_link_libraries(bc_dds PUBLIC bc_idl_types bc_etcs)
 # Debian installs Cyclone DDS's security plugins beside libddsc, in a folder
 # of their own that the loader does not search: the default plugin folder.
 find_path(BC_DDS_SECURITY_PLUGIN_DIR libdds_security_auth.so

@@ -254,9 +254,9 @@ static void health_enums_have_their_documented_names(void **state)
     assert_string_equal(bc_dds_input_kind_name(brakecurve_INPUT_CAN), "can");
     assert_string_equal(bc_dds_input_kind_name(-1), "?");
     assert_string_equal(bc_dds_input_kind_name(brakecurve_INPUT_KIND_COUNT), "?");
-    static const char *const reasons[] = {"stale",   "out_of_range",   "nan",
-                                          "crc",     "counter",        "can_error",
-                                          "bus_off", "publisher_gone", "parse"};
+    static const char *const reasons[] = {
+        "stale",          "out_of_range", "nan",     "crc",   "counter",     "can_error", "bus_off",
+        "publisher_gone", "parse",        "delayed", "clock", "implausible", "enum"};
     assert_int_equal(sizeof reasons / sizeof reasons[0], brakecurve_REJECT_REASON_COUNT);
     for (int r = 0; r < brakecurve_REJECT_REASON_COUNT; r++)
         assert_string_equal(bc_dds_reject_reason_name(r), reasons[r]);

@@ -6,11 +6,13 @@
 #include <math.h>
 #include <string.h>
 
+#include "etcs/latch.h"
 #include "etcs/margins.h"
 #include "physics/units.h"
 
 static const char *const safe_names[BC_SAFE_REASONS] = {
-    "none", "speed_unknown", "input_invalid", "curves_failed", "no_authority",
+    "none",          "speed_unknown", "input_invalid",
+    "curves_failed", "no_authority",  "odometry_implausible",
 };
 
 const char *bc_safe_reason_name(bc_safe_reason r)
@@ -130,6 +132,32 @@ int bc_onboard_set_track(bc_onboard *ob, const bc_track *track)
     ob->sc.track = *track;
     ob->curves_dirty = true;
     return 0;
+}
+
+int bc_onboard_can_stop_before(bc_onboard *ob, const bc_track *t, double front_m, double over_m,
+                               double under_m, double v_mps, double a_mps2)
+{
+    if (!ob || !t || t->target.kind == BC_TARGET_MRSP)
+        return -EINVAL;
+    bc_track saved = ob->sc.track;
+    ob->sc.track = *t;
+    ob->sc.state.front_m = front_m;
+    ob->sc.state.v_mps = v_mps;
+    ob->sc.state.a_mps2 = a_mps2;
+    ob->sc.options.over_m = over_m;
+    ob->sc.options.under_m = under_m;
+    double v_top =
+        fmax(v_mps, ob->sc.train.max_speed_mps + bc_dv_ebi_mps(ob->sc.train.max_speed_mps));
+    int rc = bc_target_limits_rebuild(&ob->work, &ob->sc, &t->target, 1, v_top, fmax(a_mps2, 0.0));
+    double ebi_star = ob->work.row[0].ebi_star_m;
+    ob->sc.track = saved;
+    ob->curves_dirty = true; /* the work area holds the trial: the next cycle rebuilds */
+    if (rc < 0)
+        return 0;
+    /* the SvL/LOA EBI is supervised against the max safe front; the rows
+     * carry the over of the estimated front (limit_locations) */
+    double r = t->target.kind == BC_TARGET_EOA_SVL ? t->target.eoa_m : t->target.location_m;
+    return !isfinite(ebi_star) || front_m < r - ebi_star ? 1 : 0;
 }
 
 int bc_onboard_set_train(bc_onboard *ob, const bc_etcs_train *train)
@@ -320,9 +348,10 @@ static void safe_reaction(const bc_onboard *ob, bc_safe_reason why, bc_onboard_o
 
 static bool inputs_valid(const bc_onboard_inputs *in)
 {
-    return isfinite(in->t_s) && isfinite(in->odometry_t_s) && isfinite(in->v_mps) &&
-           in->v_mps >= 0.0 && in->v_mps < bc_kmh_to_mps(600.0) && isfinite(in->a_mps2) &&
-           fabs(in->a_mps2) < 20.0 && isfinite(in->front_m) && isfinite(in->over_m) &&
+    /* the input latch's bounds (etcs/latch.h), so that what it accepts the
+     * cycle accepts */
+    return isfinite(in->t_s) && isfinite(in->odometry_t_s) && bc_input_speed_ok(in->v_mps) &&
+           bc_input_accel_ok(in->a_mps2) && isfinite(in->front_m) && isfinite(in->over_m) &&
            in->over_m >= 0.0 && isfinite(in->under_m) && in->under_m >= 0.0;
 }
 
@@ -439,6 +468,10 @@ int bc_onboard_cycle(bc_onboard *ob, const bc_onboard_inputs *in, bc_onboard_out
         return -EINVAL;
     ob->cycle++;
     clear_output(ob, ret);
+    if (in->have_odometry && in->odometry_implausible) {
+        safe_reaction(ob, BC_SAFE_ODOMETRY_IMPLAUSIBLE, ret);
+        return 0;
+    }
     if (!in->have_odometry || !(in->t_s - in->odometry_t_s <= ob->cfg.max_input_age_s)) {
         safe_reaction(ob, BC_SAFE_SPEED_UNKNOWN, ret);
         return 0;

@@ -91,6 +91,8 @@ static void health(json_t *o, const brakecurve_Health *h)
         for (int r = 0; r < brakecurve_REJECT_REASON_COUNT; r++)
             set_int(rej, bc_dds_reject_reason_name(r), (json_int_t)in->rejected[r]);
         json_object_set_new(j, "rejected", rej);
+        set_int(j, "lost", (json_int_t)in->lost);
+        set_int(j, "superseded", (json_int_t)in->superseded);
         json_object_set_new(inputs, bc_dds_input_kind_name(k), j);
     }
     json_object_set_new(o, "inputs", inputs);
