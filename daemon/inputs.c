@@ -90,7 +90,7 @@ void bc_daemon_poll_can(bc_daemon *d)
 
 void bc_daemon_front(const bc_daemon *d, double *ret_est_m, double *ret_min_m, double *ret_max_m)
 {
-    const bc_latched *in = &d->in;
+    const bc_latch *in = &d->latch;
     bool have = in->have_position;
     *ret_est_m = have ? in->front_m : NAN;
     *ret_min_m = have ? in->front_m - in->under_m : NAN;
