@@ -27,7 +27,7 @@ async function main() {
       window.__lat = [];
       window.__dom = [];
       window.bcDisplay.onUpdate = (u) => {
-        const src_ms = u.dds_source_time_ns / 1e6;
+        const src_ms = u.source_time_ns / 1e6;
         window.__dom.push(u.wall_ms - src_ms);
         requestAnimationFrame(() => window.__lat.push(performance.timeOrigin + performance.now() - src_ms));
       };

@@ -65,7 +65,7 @@
     $("train-id").textContent = lim.train_id;
     S.updates++;
     S.lastUpdate = { cycle: lim.cycle, wall_ms: performance.timeOrigin + performance.now(),
-                     dds_source_time_ns: lim.dds_source_time_ns };
+                     source_time_ns: lim.source_time_ns };
     if (S.onUpdate) S.onUpdate(S.lastUpdate);
   }
 

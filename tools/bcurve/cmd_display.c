@@ -25,6 +25,7 @@
 #include <netinet/in.h>
 #include <pthread.h>
 #include <signal.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -45,40 +46,6 @@
 #define HEARTBEAT_NS INT64_C(250000000) /* a "display" event every 250 ms */
 #define WAIT_SLICE_NS INT64_C(50000000) /* DDS wait slice */
 #define MAX_WEB_FILE (4 * 1024 * 1024)  /* a page file larger than this is refused */
-
-static const char help[] =
-    "usage: bcurve display [--train-id ID] [--domain N] [--listen ADDR:PORT]\n"
-    "                      [--record FILE [--rate X]] [--web-dir DIR] [--timeout-s T]\n"
-    "                      [--security DIR]\n"
-    "\n"
-    "The live braking-curve display (docs/display.md): subscribe to one train's\n"
-    "SupervisionLimits, BrakingCurves, TrackProfile, Health, SpeedPosition and\n"
-    "MovementAuthority (DDS, CYCLONEDDS_URI) and serve a page with the DMI view\n"
-    "(ERA_ERTMS_015560) and the engineering view (speed against distance, every\n"
-    "target's curves, the front with its confidence interval) at http://ADDR:PORT/,\n"
-    "the samples as Server-Sent Events at /events (event name: the topic; data:\n"
-    "one JSON line). It never publishes.\n"
-    "\n"
-    "options:\n"
-    "  --train-id ID      the train (1-31 characters); required with DDS\n"
-    "  --domain N         DDS domain id, 0..230 (default 0)\n"
-    "  --listen ADDR:PORT the HTTP address (default 127.0.0.1:8080; an IPv6\n"
-    "                     address in brackets, [::1]:8080; port 0: any free port).\n"
-    "                     0.0.0.0 serves every interface: only when asked\n"
-    "  --record FILE      play a daemon record (brakecurved --record) instead of DDS,\n"
-    "                     paced by its time_ns\n"
-    "  --rate X           with --record: X times real time, 0 < X <= 1000 (default 1)\n"
-    "  --web-dir DIR      the page's files (default: the installed share/brakecurve/web,\n"
-    "                     else the source tree's web/)\n"
-    "  --timeout-s T      exit after T seconds, 0 < T <= 86400 (default: until SIGINT\n"
-    "                     or SIGTERM)\n"
-    "  --security DIR     DDS Security with the identity bundle DIR (docs/security.md):\n"
-    "                     the subscribe-only display identity is enough\n"
-    "  --help             this text\n"
-    "\n"
-    "Once listening it prints \"bcurve display: http://ADDR:PORT/\" on stdout.\n"
-    "Exit codes: 0 done, 1 DDS, the address, the record or the web folder could not\n"
-    "be used, 2 wrong arguments.\n";
 
 typedef struct display_args {
     const char *train_id;
@@ -101,94 +68,71 @@ static void on_signal(int sig)
 
 /* ------------------------------------------------------------- arguments */
 
-static int parse(int argc, char **argv, display_args *ret)
+static int check_args(const bc_cmd_spec *spec, void *args, unsigned long long given)
 {
-    display_args a = {.train_id = NULL,
-                      .domain = 0,
-                      .listen = "127.0.0.1:8080",
-                      .record = NULL,
-                      .rate = 1.0,
-                      .web_dir = NULL,
-                      .timeout_s = 0,
-                      .security = NULL};
-    bool seen_domain = false, seen_rate = false;
-    for (int i = 1; i < argc; i++) {
-        const char *val = NULL;
-        int m;
-        double x;
-        if ((m = BC_ARGS_OPT("--train-id")) != 0) {
-            if (m < 0)
-                return -1;
-            size_t n = strlen(val);
-            if (n == 0 || n >= (size_t)BC_DDS_TRAIN_ID_SIZE) {
-                bc_args_error(CMD, "--train-id: '%s' is not 1-%d characters", val,
-                              BC_DDS_TRAIN_ID_SIZE - 1);
-                return -1;
-            }
-            a.train_id = val;
-        } else if ((m = BC_ARGS_OPT("--domain")) != 0) {
-            long d;
-            if (m < 0 || bc_args_whole_in(CMD, "--domain", val, 0, BC_DDS_DOMAIN_MAX, &d) < 0)
-                return -1;
-            a.domain = (int)d;
-            seen_domain = true;
-        } else if ((m = BC_ARGS_OPT("--listen")) != 0) {
-            if (m < 0)
-                return -1;
-            a.listen = val;
-        } else if ((m = BC_ARGS_OPT("--record")) != 0) {
-            if (m < 0)
-                return -1;
-            a.record = val;
-        } else if ((m = BC_ARGS_OPT("--rate")) != 0) {
-            if (m < 0 || bc_args_number_in(CMD, "--rate", val, 0, 1000, &x) < 0)
-                return -1;
-            if (x <= 0) {
-                bc_args_error(CMD, "--rate: '%s' must be > 0", val);
-                return -1;
-            }
-            a.rate = x;
-            seen_rate = true;
-        } else if ((m = BC_ARGS_OPT("--web-dir")) != 0) {
-            if (m < 0)
-                return -1;
-            a.web_dir = val;
-        } else if ((m = BC_ARGS_OPT("--security")) != 0) {
-            if (m < 0)
-                return -1;
-            a.security = val;
-        } else if ((m = BC_ARGS_OPT("--timeout-s")) != 0) {
-            if (m < 0 || bc_args_number_in(CMD, "--timeout-s", val, 0, 86400, &x) < 0)
-                return -1;
-            if (x <= 0) {
-                bc_args_error(CMD, "--timeout-s: '%s' must be > 0", val);
-                return -1;
-            }
-            a.timeout_s = x;
-        } else {
-            bc_args_error(CMD, "unknown argument '%s' (try 'bcurve display --help')", argv[i]);
-            return -1;
-        }
-    }
-    if (!a.record && !a.train_id) {
+    const display_args *a = args;
+    if (!a->record && !a->train_id) {
         bc_args_error(CMD, "--train-id is required (or --record FILE)");
         return -1;
     }
-    if (a.record && seen_domain) {
+    if (a->record && bc_args_given(spec, given, "--domain")) {
         bc_args_error(CMD, "--domain: not with --record (no DDS)");
         return -1;
     }
-    if (a.record && a.security) {
+    if (a->record && a->security) {
         bc_args_error(CMD, "--security: not with --record (no DDS)");
         return -1;
     }
-    if (!a.record && seen_rate) {
+    if (!a->record && bc_args_given(spec, given, "--rate")) {
         bc_args_error(CMD, "--rate: only with --record");
         return -1;
     }
-    *ret = a;
     return 0;
 }
+
+#define F(field) offsetof(display_args, field)
+static const bc_opt opts[] = {
+    BC_OPT_ROW_TRAIN_ID(display_args, train_id, BC_OPT_ONCE,
+                        "the train (1-31 characters); required with DDS"),
+    BC_OPT_ROW_DOMAIN(display_args, domain, BC_OPT_ONCE, "DDS domain id, 0..230 (default 0)"),
+    {"--listen", NULL, BC_OPT_STR, F(listen), 0, 0, 0, BC_OPT_ONCE, NULL, "ADDR:PORT",
+     "the HTTP address (default 127.0.0.1:8080; an IPv6\naddress in brackets, [::1]:8080; port "
+     "0: any free port).\n0.0.0.0 serves every interface: only when asked"},
+    {"--record", NULL, BC_OPT_IN, F(record), 0, 0, 0, BC_OPT_ONCE, NULL, "FILE",
+     "play a daemon record (brakecurved --record) instead of DDS,\npaced by its time_ns"},
+    {"--rate", NULL, BC_OPT_NUM, F(rate), 0, 0, 1000, BC_OPT_ONCE | BC_OPT_LO_OPEN, NULL, "X",
+     "with --record: X times real time, 0 < X <= 1000 (default 1)"},
+    {"--web-dir", NULL, BC_OPT_STR, F(web_dir), 0, 0, 0, BC_OPT_ONCE, NULL, "DIR",
+     "the page's files (default: the installed share/brakecurve/web,\nelse the source tree's "
+     "web/)"},
+    {"--timeout-s", NULL, BC_OPT_NUM, F(timeout_s), 0, 0, 86400, BC_OPT_ONCE | BC_OPT_LO_OPEN, NULL,
+     "T", "exit after T seconds, 0 < T <= 86400 (default: until SIGINT\nor SIGTERM)"},
+    BC_OPT_ROW_SECURITY(display_args, security,
+                        "DDS Security with the identity bundle DIR (docs/security.md):\nthe "
+                        "subscribe-only display identity is enough"),
+};
+#undef F
+
+static const bc_cmd_spec spec = {
+    CMD,
+    "usage: bcurve display [--train-id ID] [--domain N] [--listen ADDR:PORT]\n"
+    "                      [--record FILE [--rate X]] [--web-dir DIR] [--timeout-s T]\n"
+    "                      [--security DIR]\n",
+    "The live braking-curve display (docs/display.md): subscribe to one train's\n"
+    "SupervisionLimits, BrakingCurves, TrackProfile, Health, SpeedPosition and\n"
+    "MovementAuthority (DDS, CYCLONEDDS_URI) and serve a page with the DMI view\n"
+    "(ERA_ERTMS_015560) and the engineering view (speed against distance, every\n"
+    "target's curves, the front with its confidence interval) at http://ADDR:PORT/,\n"
+    "the samples as Server-Sent Events at /events (event name: the topic; data:\n"
+    "one JSON line). It never publishes.\n",
+    opts,
+    sizeof opts / sizeof opts[0],
+    NULL,
+    check_args,
+    "Once listening it prints \"bcurve display: http://ADDR:PORT/\" on stdout.\n"
+    "Exit codes: 0 done, 1 DDS, the address, the record or the web folder could not\n"
+    "be used, 2 wrong arguments.\n",
+};
 
 /* ADDR:PORT or [ADDR6]:PORT into *ret (sockaddr_in or sockaddr_in6).
  * Returns 0 or -1 after a one-line error naming the value. */
@@ -753,15 +697,17 @@ static int run_record(const display_args *a, int64_t deadline_ns)
 
 int bc_cmd_display(int argc, char **argv)
 {
-    for (int i = 1; i < argc; i++) {
-        if (bc_args_is_help(argv[i])) {
-            fputs(help, stdout);
-            return BC_EXIT_OK;
-        }
-    }
-    display_args a;
-    if (parse(argc, argv, &a) < 0)
-        return BC_EXIT_USAGE;
+    display_args a = {.train_id = NULL,
+                      .domain = 0,
+                      .listen = "127.0.0.1:8080",
+                      .record = NULL,
+                      .rate = 1.0,
+                      .web_dir = NULL,
+                      .timeout_s = 0,
+                      .security = NULL};
+    int prc = bc_args_parse(&spec, argc, argv, &a);
+    if (prc != BC_ARGS_CONTINUE)
+        return prc;
     struct sockaddr_storage addr;
     socklen_t addr_len;
     if (parse_listen(a.listen, &addr, &addr_len) < 0)

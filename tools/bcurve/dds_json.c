@@ -231,8 +231,13 @@ json_t *bc_dds_json(bc_dds_topic t, const void *sample, const bc_dds_sample_info
         json_decref(o);
         return NULL;
     }
-    /* the writer's DDS timestamp (wall clock): the display's latency figure */
+    /* the writer's DDS timestamp (wall clock; the display's latency figure):
+     * "source_time_ns" on the outputs, which have no field of that name,
+     * "dds_source_time_ns" on the inputs, whose source_time_ns is theirs */
     if (info)
-        set_int(o, "dds_source_time_ns", info->source_time_ns);
+        set_int(o,
+                t == BC_DDS_SPEED_POSITION || t == BC_DDS_MOVEMENT_AUTHORITY ? "dds_source_time_ns"
+                                                                             : "source_time_ns",
+                info->source_time_ns);
     return o;
 }
