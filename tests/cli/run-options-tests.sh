@@ -18,7 +18,7 @@ TMP="$(mktemp -d)"
 trap 'rm -rf "$TMP"' EXIT
 . "$(dirname "$0")/lib.sh"
 
-COMMANDS="stop formula curves watch feed montecarlo sweep diagnose synth"
+COMMANDS="stop formula curves watch display feed montecarlo sweep diagnose synth"
 STOP=("$BC" stop --train "$ADE" --v0-kmh 50 --brake emergency)
 MC=("$BC" montecarlo --train "$ADE" --v0-kmh 50 --brake emergency --runs 50 --seed 3 --threads 2)
 DG=("$BC" diagnose --train "$ADE" --summary "$SUM" --max-effects 0)
