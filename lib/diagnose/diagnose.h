@@ -43,6 +43,13 @@
 #define BC_DG_MAX_SEGMENTS 256
 #define BC_DG_DECISIVE_BIC 10.0 /* "very strong" on the Kass-Raftery scale */
 #define BC_DG_AMBIGUOUS_BIC 6.0 /* "strong": less than this between two is no decision */
+#define BC_DG_LB_LAGS 10        /* lags of the whiteness test of the innovations */
+#define BC_DG_STRUCTURE_P 1e-4  /* below this p-value the residuals are structured */
+#define BC_DG_STRUCTURE_Z 5.0   /* a segment the final model leaves: beyond this z */
+/* a stopping-distance error is worse when it grows by more than this
+ * fraction plus BC_DG_WORSE_M */
+#define BC_DG_WORSE_REL 0.05
+#define BC_DG_WORSE_M 0.5
 
 typedef struct bc_dg_effect_param {
     const char *key; /* name in the train file and the output */
@@ -80,10 +87,12 @@ typedef struct bc_dg_options {
 void bc_dg_options_default(bc_dg_options *ret);
 
 typedef struct bc_dg_noise_est {
-    int used;     /* the quantity was measured and fitted */
-    double sigma; /* innovation standard deviation */
-    double phi;   /* AR(1) coefficient */
-    size_t n;     /* residuals */
+    int used;         /* the quantity was measured and fitted */
+    double sigma;     /* innovation standard deviation */
+    double phi;       /* AR(1) coefficient over one step of step_s */
+    size_t n;         /* residuals */
+    double step_s;    /* the reference step: the median sample step of the runs */
+    double log_g_sum; /* sum of the log variance ratios of the innovations */
 } bc_dg_noise_est;
 
 enum { BC_DG_Q_SPEED, BC_DG_Q_PRESSURE, BC_DG_Q_DISTANCE_SUMMARY, BC_DG_NQ };
@@ -108,9 +117,22 @@ typedef struct bc_dg_candidate {
     int loo_done;
     double loo_rms_mps, loo_base_rms_mps; /* held-out speed RMS with and without it */
     int named;
+    double loo_stop_err_m, loo_base_stop_err_m; /* held-out stop distance RMS error, same */
+    int withdrawn; /* named, then withdrawn: the stopping distances got worse */
 } bc_dg_candidate;
 
-typedef enum { BC_DG_NONE, BC_DG_NAMED, BC_DG_AMBIGUOUS } bc_dg_verdict;
+/* partial: effects named, but structure remains in the residuals. */
+typedef enum { BC_DG_NONE, BC_DG_NAMED, BC_DG_AMBIGUOUS, BC_DG_PARTIAL } bc_dg_verdict;
+
+/* Is what the final model leaves noise? (diagnose.h step 6) */
+typedef struct bc_dg_adequacy {
+    int tested;       /* enough samples above the sensor resolution */
+    int structured;   /* p_value < BC_DG_STRUCTURE_P or segments > 0 */
+    double statistic; /* Ljung-Box Q of the whitened innovations */
+    int dof;
+    double p_value;
+    int segments; /* significant segments of the final model's residuals */
+} bc_dg_adequacy;
 
 typedef struct bc_dg_segment {
     int run;
@@ -141,6 +163,52 @@ typedef struct bc_dg_discriminator {
     int measure_pressure;      /* a run with p_bc_bar would tell them apart */
 } bc_dg_discriminator;
 
+/* Discovery outside the library (step 7, discover.c). */
+#define BC_DG_DISC_MAX_KNOTS 6
+enum {
+    BC_DG_DRIVER_SPEED,
+    BC_DG_DRIVER_PRESSURE,
+    BC_DG_DRIVER_ENERGY,
+    BC_DG_DRIVER_TIME,
+    BC_DG_N_DRIVERS
+};
+
+typedef struct bc_dg_discovery {
+    int tried;   /* the final model left structure */
+    int found;   /* a shape decisively better than none (BC_DG_DECISIVE_BIC) */
+    int driver;  /* BC_DG_DRIVER_*, -1: none */
+    int n_knots; /* knots of the best shape */
+    int n_bins;  /* 1 s bins of the braked phases regressed */
+    double knot_x[BC_DG_DISC_MAX_KNOTS]; /* in the driver's unit (bc_dg_driver_unit) */
+    double value[BC_DG_DISC_MAX_KNOTS];  /* relative deviation of the brake force */
+    double ci_lo[BC_DG_DISC_MAX_KNOTS], ci_hi[BC_DG_DISC_MAX_KNOTS]; /* 95 % */
+    double delta_bic;                      /* best shape against no term */
+    double bic_by_driver[BC_DG_N_DRIVERS]; /* best delta BIC per driver (NaN: not fitted) */
+    char description[384];
+    int term_added; /* written into the model as friction_speed_shape */
+    double term_scale;
+    bc_dg_gap gap_after; /* with the term (when added) */
+} bc_dg_discovery;
+
+const char *bc_dg_driver_name(int driver);
+const char *bc_dg_driver_unit(int driver);
+
+/* Run-to-run variation of an effect (step 8): one value per run against
+ * one shared value, by the same criterion. */
+typedef struct bc_dg_variation {
+    int effect, param; /* the effect's parameter tested */
+    int tested;
+    int varies;       /* delta_bic <= -BC_DG_DECISIVE_BIC */
+    double delta_bic; /* per-run against shared: -2 ln L change + (runs - 1) ln N */
+    double value[BC_DG_MAX_RUNS], ci_lo[BC_DG_MAX_RUNS], ci_hi[BC_DG_MAX_RUNS];
+    int n_runs;
+    /* Pearson correlation of the per-run values with the run order, with
+     * the kinetic energy per kg dissipated by the runs before (the brakes'
+     * initial energy state when the runs follow each other) and with the
+     * run's own v0^2 / 2 */
+    double r_order, r_prior_energy, r_energy;
+} bc_dg_variation;
+
 typedef struct bc_dg_result {
     bc_dg_verdict verdict;
     int n_named;
@@ -157,6 +225,19 @@ typedef struct bc_dg_result {
     bc_dg_gap gap_before, gap_after;
     int simulations;         /* stops simulated */
     int n_failed_candidates; /* left out: a run could not be simulated with them */
+    bc_dg_adequacy adequacy_run[BC_DG_MAX_RUNS], adequacy;
+    /* sanity: nuisances of the final fit at a bound */
+    int mass_at_bound, davis_at_bound, dv0_at_bound[BC_DG_MAX_RUNS];
+    /* the effects named and then withdrawn because the stopping distances
+     * got worse with them, and why; model_ok 0: the final model itself
+     * makes them worse and must not be written */
+    int n_withdrawn;
+    int withdrawn[BC_DG_MAX_NAMED];
+    int model_ok;
+    char reason[256];
+    bc_dg_discovery discovery;
+    int n_variations;
+    bc_dg_variation variation[BC_DG_MAX_NAMED];
 } bc_dg_result;
 
 /* Diagnose n_runs runs (1 .. BC_DG_MAX_RUNS) of train t (finished; its own

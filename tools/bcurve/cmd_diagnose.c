@@ -28,6 +28,7 @@ typedef struct dg_args {
     const char *runs[MAX_FILES];
     int n_runs;
     int json, quiet;
+    int ignore_train_mismatch;
     bc_dg_options opt;
 } dg_args;
 
@@ -64,6 +65,8 @@ static const bc_opt opts[] = {
      "effects named at most, 0..3 (default 3)"},
     {"--no-loo", NULL, BC_OPT_CLEAR, F(opt.leave_one_out), 0, 0, 0, 0, NULL, NULL,
      "skip the leave-one-run-out confirmation"},
+    {"--ignore-train-mismatch", NULL, BC_OPT_FLAG, F(ignore_train_mismatch), 0, 0, 0, 0, NULL, NULL,
+     "diagnose runs whose metadata train= names another\ntrain than the --train file"},
     BC_OPT_ROW_QUIET(dg_args, quiet),
 };
 #undef F
@@ -124,7 +127,30 @@ static int read_summary(const char *path, bc_dg_run *runs, int *ret_n)
     return 0;
 }
 
-static int read_runs(const dg_args *a, bc_dg_run *runs, int *ret_n)
+/* What the reader did to a run that the user should know, once per file. */
+static void report_reading(const char *path, const bc_measured_run *m, const bc_dg_run *r)
+{
+    if (m->n_unknown > 0) {
+        fprintf(stderr, "bcurve diagnose: %s: column(s) ignored (not in the format):", path);
+        for (size_t k = 0; k < m->n_unknown; k++)
+            fprintf(stderr, "%s '%s'", k ? "," : "", m->unknown[k]);
+        fputc('\n', stderr);
+    }
+    if (m->n_repeated > 0)
+        fprintf(stderr,
+                "bcurve diagnose: %s: %zu row(s) repeat the time stamp of the row before (first "
+                "on line %zu): merged, the later row's values win\n",
+                path, m->n_repeated, m->first_repeated_line);
+    if (m->n_untimed > 0)
+        fprintf(stderr,
+                "bcurve diagnose: %s: %zu row(s) without t_s (first on line %zu): dropped\n", path,
+                m->n_untimed, m->first_untimed_line);
+    fprintf(stderr, "bcurve diagnose: %s: brake command at t_s = %.3f s (%s)%s\n", path,
+            r->command_time_s, r->command_source,
+            r->command_time_s != 0.0 ? ": the run is shifted to it" : "");
+}
+
+static int read_runs(const dg_args *a, const bc_train *t, bc_dg_run *runs, int *ret_n)
 {
     if (a->summary_path)
         return read_summary(a->summary_path, runs, ret_n);
@@ -136,16 +162,31 @@ static int read_runs(const dg_args *a, bc_dg_run *runs, int *ret_n)
             *ret_n = i;
             return -1;
         }
-        int rc = bc_dg_run_from_measured(&m, a->runs[i], &runs[i], err, sizeof err);
+        const char *meta_train = bc_measured_meta_get(&m, "train");
+        if (meta_train && strcmp(meta_train, t->name) != 0) {
+            if (!a->ignore_train_mismatch) {
+                bc_args_error(CMD,
+                              "%s: the run's metadata says train=%s, but %s is '%s' (give "
+                              "--ignore-train-mismatch to diagnose it against this train anyway)",
+                              a->runs[i], meta_train, a->train_path, t->name);
+                bc_measured_run_free(&m);
+                *ret_n = i;
+                return -1;
+            }
+            fprintf(stderr,
+                    "bcurve diagnose: %s: train=%s in the run, '%s' given: mismatch ignored\n",
+                    a->runs[i], meta_train, t->name);
+        }
+        int rc = bc_dg_run_from_measured_model(&m, a->runs[i], t, a->opt.dt_s, &runs[i], err,
+                                               sizeof err);
+        if (rc == 0)
+            report_reading(a->runs[i], &m, &runs[i]);
         bc_measured_run_free(&m);
         if (rc < 0) {
-            bc_args_error(CMD, "%s", err);
+            bc_args_error(CMD, "%s", rc == -ENOMEM ? "out of memory" : err);
             *ret_n = i;
             return -1;
         }
-        if (m.n_unknown > 0)
-            fprintf(stderr, "bcurve diagnose: %s: %zu unknown column(s) ignored\n", a->runs[i],
-                    m.n_unknown);
     }
     *ret_n = a->n_runs;
     return 0;
@@ -178,6 +219,39 @@ static int check_runs(const bc_train *t, const bc_dg_run *runs, int n_runs, doub
     return rc;
 }
 
+/* The parameters of the final model at a bound, and what the residuals
+ * still show. */
+static void print_sanity(const bc_dg_result *r, const bc_dg_run *runs, int n_runs)
+{
+    const bc_dg_effect_def *d = bc_dg_effect_defs();
+    int n = 0;
+    if (r->mass_at_bound)
+        printf("%s mass_factor = %.4f", n++ ? "," : "at bound:", r->final.mass_factor);
+    if (r->davis_at_bound)
+        printf("%s davis_factor = %.4f", n++ ? "," : "at bound:", r->final.davis_factor);
+    for (int i = 0; i < n_runs; i++)
+        if (r->dv0_at_bound[i])
+            printf("%s dv0_mps[%s] = %+.3f", n++ ? "," : "at bound:", runs[i].name,
+                   r->final.dv0_mps[i]);
+    for (int k = 0; k < r->n_named; k++) {
+        const bc_dg_effect_def *e = &d[r->named[k]];
+        for (int j = 0; j < e->n_params; j++) {
+            double v = *(const double *)(const void *)((const char *)&r->final.effects +
+                                                       e->params[j].offset);
+            if (v <= e->params[j].lo || v >= e->params[j].hi)
+                printf("%s %s.%s = %.4g", n++ ? "," : "at bound:", e->name, e->params[j].key, v);
+        }
+    }
+    if (n)
+        printf(" (the fit wants more than its bounds allow: read the result with care)\n");
+    const bc_dg_adequacy *q = &r->adequacy;
+    if (q->tested)
+        printf("residuals: %s (Ljung-Box Q = %.1f, %d dof, p = %.3g; %d segment(s) left)\n",
+               q->structured ? "structured: the model does not explain everything"
+                             : "noise as modelled",
+               q->statistic, q->dof, q->p_value, q->segments);
+}
+
 static void print_text(const bc_dg_result *r, const bc_dg_run *runs, int n_runs)
 {
     const bc_dg_effect_def *d = bc_dg_effect_defs();
@@ -188,6 +262,9 @@ static void print_text(const bc_dg_result *r, const bc_dg_run *runs, int n_runs)
     if (r->ambiguous[0] >= 0)
         printf("could not tell apart: %s and %s\n", d[r->ambiguous[0]].name,
                d[r->ambiguous[1]].name);
+    if (r->reason[0])
+        printf("reason: %s\n", r->reason);
+    print_sanity(r, runs, n_runs);
     printf("nuisances: mass x %.4f, Davis x %.3f\n", r->final.mass_factor, r->final.davis_factor);
     printf("%-5s %-20s %10s  %s\n", "round", "candidate", "delta_BIC", "parameters (95 %)");
     for (int i = 0; i < r->n_candidates; i++) {
@@ -197,6 +274,41 @@ static void print_text(const bc_dg_result *r, const bc_dg_run *runs, int n_runs)
             printf(" %s=%.4g [%.4g, %.4g]", d[c->effect].params[k].key, c->value[k], c->ci_lo[k],
                    c->ci_hi[k]);
         printf("%s\n", c->named ? "  <- named" : "");
+    }
+    for (int k = 0; k < r->n_variations; k++) {
+        const bc_dg_variation *v = &r->variation[k];
+        if (!v->tested)
+            continue;
+        const bc_dg_effect_def *e = &d[v->effect];
+        printf("%s.%s %s between runs (delta_BIC %.1f per run against shared)", e->name,
+               e->params[v->param].key, v->varies ? "varies" : "does not vary", v->delta_bic);
+        if (v->varies) {
+            printf(":");
+            for (int i = 0; i < n_runs; i++)
+                if (runs[i].n > 0)
+                    printf(" %.4g [%.4g, %.4g]", v->value[i], v->ci_lo[i], v->ci_hi[i]);
+            printf("; correlation with run order %.2f, with the energy of the runs before %.2f",
+                   v->r_order, v->r_prior_energy);
+        }
+        printf("\n");
+    }
+    const bc_dg_discovery *dz = &r->discovery;
+    if (dz->found) {
+        printf("discovered (outside the library, driver %s, delta_BIC %.1f): %s\n",
+               bc_dg_driver_name(dz->driver), dz->delta_bic, dz->description);
+        printf("  knots (%s):", bc_dg_driver_unit(dz->driver));
+        for (int k = 0; k < dz->n_knots; k++)
+            printf(" %.3g: %+.3f [%+.3f, %+.3f]", dz->knot_x[k], dz->value[k], dz->ci_lo[k],
+                   dz->ci_hi[k]);
+        printf("\n");
+        if (dz->term_added)
+            printf("  added to the model as friction_speed_shape (x %.2f): overall RMS speed "
+                   "%.4f m/s, stop error %.2f m\n",
+                   dz->term_scale, dz->gap_after.rms_speed_mps,
+                   dz->gap_after.stop_distance_error_m);
+    } else if (dz->tried) {
+        printf("discovery: no shape of speed, cylinder pressure, dissipated energy or time "
+               "explains the rest decisively\n");
     }
     if (r->n_failed_candidates)
         printf("left out: %d candidate fit(s) with which a run could not be simulated (no stop)\n",
@@ -237,7 +349,7 @@ int bc_cmd_diagnose(int argc, char **argv)
         bc_args_error(CMD, "%s", err);
         goto done;
     }
-    if (read_runs(&a, runs, &n_runs) < 0)
+    if (read_runs(&a, t, runs, &n_runs) < 0)
         goto done;
     if (check_runs(t, runs, n_runs, a.opt.dt_s) < 0)
         goto done;
@@ -264,6 +376,11 @@ int bc_cmd_diagnose(int argc, char **argv)
     snprintf(source, sizeof source, "bcurve diagnose on %d run(s): verdict %s", n_runs,
              bc_dg_verdict_name(res->verdict));
     json_t *doc = NULL;
+    if (!res->model_ok) {
+        if (a.model_out || a.out_dir)
+            fprintf(stderr, "bcurve diagnose: no model written: %s\n", res->reason);
+        model_path = NULL;
+    }
     if (bc_train_file_write_scaled(a.train_path, res->final.mass_factor, res->final.davis_factor,
                                    &res->final.effects, source, model_to_stdout ? NULL : model_path,
                                    &doc, err, sizeof err) < 0) {
