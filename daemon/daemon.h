@@ -101,10 +101,16 @@ void bc_daemon_models_init(bc_daemon *d, const bc_etcs_train *scenario_train,
 void bc_daemon_apply_train_data(bc_daemon *d, const bc_input_meta *m, const bc_input_train_data *t,
                                 const void *sample);
 
+/* inputs.c: the latched front the cycle supervises and its confidence
+ * interval (estimated, min safe = est - under, max safe = est + over) [m];
+ * NaN without a position. */
+void bc_daemon_front(const bc_daemon *d, double *ret_est_m, double *ret_min_m, double *ret_max_m);
+
 /* record.c: one JSON line per published sample. */
 void bc_record_limits(FILE *f, const bc_daemon *d, int64_t now_ns, const bc_onboard_output *o);
 void bc_record_curves(FILE *f, const bc_daemon *d, int64_t now_ns);
 void bc_record_health(FILE *f, const bc_daemon *d, int64_t now_ns);
+void bc_record_track(FILE *f, const bc_daemon *d, int64_t now_ns);
 
 /* loop.c: run until the end of the input, max_cycles or a stop signal.
  * Returns the process exit code. */

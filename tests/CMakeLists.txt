@@ -91,7 +91,7 @@ endif()
 
 # DDS (lib/ddsio/dds.c, docs/dds.md) over Cyclone DDS, loopback only: each
 # entry sets its own loopback CYCLONEDDS_URI and uses its own domain ids
-# (test_dds 100-107, cli_watch 110-115) so that parallel ctest runs do not
+# (test_dds 100-107, cli_watch 110-118, display_browser 120, cli_display 122-123) so that parallel ctest runs do not
 # see each other.
 add_executable(test_dds test_dds.c)
 target_link_libraries(test_dds PRIVATE bc_dds PkgConfig::CMOCKA)
@@ -239,3 +239,19 @@ add_test(NAME daemon_dds_flood COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/r
   $<TARGET_FILE:brakecurved> $<TARGET_FILE:bcurve> ${PROJECT_SOURCE_DIR} 67
   $<TARGET_FILE:dds_pub_inputs> ${BC_ALLOC_SANITIZED})
 set_tests_properties(daemon_dds_flood PROPERTIES TIMEOUT 240 SKIP_RETURN_CODE 77)
+
+# bcurve display in a real browser (tests/browser/, docs/display.md): the
+# demo's approach in real time through brakecurved, loopback DDS (domain
+# 120) and Debian's chromium driven by playwright-core; screenshots of
+# every status in browser-screenshots/. Skipped without chromium or
+# tests/browser/node_modules (npm ci). About 25 s.
+add_test(NAME display_browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/run-browser-tests.sh
+  $<TARGET_FILE:brakecurved> $<TARGET_FILE:bcurve> ${PROJECT_SOURCE_DIR} 120
+  ${CMAKE_CURRENT_BINARY_DIR}/browser-screenshots)
+set_tests_properties(display_browser PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+# bcurve display's command line, HTTP and event stream without a browser
+# (a record played; DDS on domains 122 and 123, the latter secured).
+add_test(NAME cli_display COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run-display-tests.sh
+  $<TARGET_FILE:bcurve> $<TARGET_FILE:brakecurved> ${PROJECT_SOURCE_DIR} $<TARGET_FILE:dds_pub_limits> 122
+  $<TARGET_FILE:limits_subscriber>)
+set_tests_properties(cli_display PROPERTIES TIMEOUT 120)

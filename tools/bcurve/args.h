@@ -232,6 +232,9 @@ int bc_args_brake_mode(const char *cmd, const char *option, const char *text, in
 int bc_args_set(const char *cmd, const char *option, const char *text, const char **sets, size_t *n,
                 size_t max);
 
+/* Install handler for SIGINT and SIGTERM (a monitor's "stop" request). */
+void bc_args_on_stop_signals(void (*handler)(int));
+
 /* Write s as SVG/XML text (&, <, >, " escaped). */
 void bc_args_xml_text(FILE *out, const char *s);
 
@@ -248,6 +251,7 @@ int bc_cmd_stop(int argc, char **argv);
 int bc_cmd_formula(int argc, char **argv);
 int bc_cmd_curves(int argc, char **argv);
 int bc_cmd_watch(int argc, char **argv);
+int bc_cmd_display(int argc, char **argv);
 int bc_cmd_feed(int argc, char **argv);
 int bc_cmd_montecarlo(int argc, char **argv);
 int bc_cmd_sweep(int argc, char **argv);
