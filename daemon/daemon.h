@@ -92,8 +92,47 @@ typedef struct bc_train_models {
 typedef struct bc_cycle_stats {
     uint32_t n;
     uint32_t us[BC_STATS_WINDOW];
-    uint64_t overruns;
+    uint64_t overruns;        /* cycles that ended after the next cycle's deadline */
+    uint64_t missed_deadlines; /* deadlines skipped because of them */
+    uint32_t max_us_run;       /* longest cycle since start */
 } bc_cycle_stats;
+
+/* The window's cycle times sorted once (Health, the exit summary). */
+typedef struct bc_cycle_summary {
+    uint32_t n, min_us, median_us, p99_us, max_us;
+} bc_cycle_summary;
+
+/* Restart on the safe side (daemon/restart.c, docs/daemon.md "Restart").
+ * What the state file said at start-up. */
+typedef enum {
+    BC_STATE_NONE = 0, /* no state file configured */
+    BC_STATE_RESTORED, /* read and valid */
+    BC_STATE_MISSING,  /* configured, not there: first start, or removed */
+    BC_STATE_CORRUPT   /* there but unreadable or inconsistent */
+} bc_state_origin;
+
+/* The state kept across restarts (written atomically when it changes). */
+typedef struct bc_persist {
+    bool trip;        /* a train trip is latched */
+    bool eb;          /* the emergency brake is commanded */
+    bool ma_from_dds; /* the MA in use came from DDS (not the configuration) */
+} bc_persist;
+
+typedef struct bc_restart {
+    bc_state_origin origin;
+    char path[1024];         /* "" without a state file */
+    char why[160];           /* what was wrong with a corrupt file */
+    bc_persist restored;     /* as read (all false unless RESTORED) */
+    bool need_standstill;    /* the start-up safe state waits for standstill */
+    bool need_dds_ma;        /* ... for a DDS MA (the configuration's is not taken) */
+    bool acknowledge_trip;   /* --acknowledge-trip: the restored trip, at standstill */
+    bool active;             /* start-up safe state: EB until both are met */
+    bool released;           /* it ended in this run */
+    uint64_t released_cycle; /* the cycle it ended in */
+    int64_t standstill_since_ns; /* INT64_MIN: not at standstill */
+    uint64_t ma_accepted_at_start;
+    bc_persist last; /* last handed to the writer */
+} bc_restart;
 
 typedef struct bc_daemon {
     bc_daemon_config cfg;
@@ -109,6 +148,7 @@ typedef struct bc_daemon {
     int64_t log_offset_ns;
     bool can_open;
     bool can_ended; /* the log port delivered its last frame */
+    const char *log_name; /* the replayed log, NULL live */
     bc_dbc *dbc;
     bc_bcframes frames;
     bc_onboard *ob;
@@ -122,7 +162,22 @@ typedef struct bc_daemon {
     double confidence_level_pct;  /* of its model (BrakingCurves) */
     uint64_t watchdog_usec;       /* 0: no watchdog */
     void *dds;                    /* bc_dds*, NULL without DDS (daemon/publish.c) */
+    /* loop clock + epoch_offset_ns = UNIX epoch time (live) or the replayed
+     * log's time (replay), as the IDL's _time_ns fields say */
+    int64_t epoch_offset_ns;
+    bool epoch_known;
+    char train_id_json[6 * BC_TRAIN_ID_MAX + 1]; /* train_id escaped for JSON */
+    bc_restart rs;
+    bc_onboard_output last_out; /* of the last cycle (exit summary) */
+    bool fatal;                 /* the loop stopped on an input error (exit 1) */
+    char stop_why[64]; /* why the loop ended (exit summary) */
 } bc_daemon;
+
+/* loop clock time as the train's common time base (see epoch_offset_ns) */
+static inline int64_t bc_daemon_epoch_ns(const bc_daemon *d, int64_t now_ns)
+{
+    return now_ns + d->epoch_offset_ns;
+}
 
 /* inputs.c: count an input sample or frame as applied / rejected. */
 void bc_daemon_accept(bc_daemon *d, bc_input_kind k, int64_t now_ns);
@@ -159,6 +214,31 @@ void bc_record_health(FILE *f, const bc_daemon *d, int64_t now_ns);
 /* loop.c: run until the end of the input, max_cycles or a stop signal.
  * Returns the process exit code. */
 int bc_daemon_run(bc_daemon *d);
+
+/* loop.c: the cycle-time window sorted (static scratch: loop thread only). */
+void bc_cycle_stats_summarize(const bc_cycle_stats *s, bc_cycle_summary *ret);
+
+/* record.c: s escaped as the inside of a JSON string into out (n >= 6 *
+ * strlen(s) + 1 always fits). */
+void bc_json_escape(const char *s, char *out, size_t n);
+void bc_record_start(FILE *f, const bc_daemon *d, int64_t now_ns);
+
+/* restart.c: read the state file and decide the start-up safe state
+ * (start-up, allocates); name what was found on stderr. Returns 0, or -1
+ * when the state file cannot be used at all (a write test failed). */
+int bc_restart_init(bc_daemon *d, const char *state_path, bool standstill_required,
+                    bool acknowledge_trip);
+/* restart.c: the onboard inputs' acknowledgement of a restored trip. */
+void bc_restart_inputs(bc_daemon *d, bc_onboard_inputs *in);
+/* restart.c: apply the start-up safe state to this cycle's output and
+ * hand a changed persistent state to the writer thread (no allocation,
+ * no I/O in the loop thread). */
+void bc_restart_cycle(bc_daemon *d, int64_t now_ns, const bc_onboard_inputs *in,
+                      bc_onboard_output *out);
+/* restart.c: write the final state and stop the writer thread. Returns 0
+ * or -1 (named on stderr). */
+int bc_restart_close(bc_daemon *d);
+const char *bc_state_origin_name(bc_state_origin o);
 
 /* publish.c: DDS (no-op when d->dds is NULL). */
 int bc_publish_open(bc_daemon *d, char *err, size_t errlen);

@@ -6,7 +6,9 @@
 #include <inttypes.h>
 #include <signal.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "daemon.h"
 #include "platform/notify.h"
@@ -35,6 +37,52 @@ static void stats_add(bc_cycle_stats *s, uint32_t us)
 {
     s->us[s->n % BC_STATS_WINDOW] = us;
     s->n++;
+    if (us > s->max_us_run)
+        s->max_us_run = us;
+}
+
+static int cmp_u32(const void *a, const void *b)
+{
+    uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
+    return (x > y) - (x < y);
+}
+
+void bc_cycle_stats_summarize(const bc_cycle_stats *s, bc_cycle_summary *ret)
+{
+    static uint32_t sorted[BC_STATS_WINDOW];
+    uint32_t n = s->n < BC_STATS_WINDOW ? s->n : BC_STATS_WINDOW;
+    memset(ret, 0, sizeof *ret);
+    memcpy(sorted, s->us, n * sizeof *sorted);
+    qsort(sorted, n, sizeof *sorted, cmp_u32);
+    ret->n = n;
+    if (n) {
+        ret->min_us = sorted[0];
+        ret->median_us = sorted[n / 2];
+        ret->p99_us = sorted[(n * 99) / 100];
+        ret->max_us = sorted[n - 1];
+    }
+}
+
+/* The time base of the record and the samples (docs/daemon.md, "Time"):
+ * in replay the log's own timestamps (the first frame is due in the first
+ * cycle), live the UNIX epoch (CLOCK_REALTIME - loop clock, once at start:
+ * the loop clock stays monotonic, a later step of the wall clock is not
+ * followed). */
+static void epoch_init(bc_daemon *d, int64_t t0, int64_t period_ns)
+{
+    if (d->epoch_known)
+        return;
+    if (d->replay) {
+        if (!d->can.log_started)
+            return; /* no frame yet */
+        d->epoch_offset_ns = d->can.log_t0_us * 1000 - t0 - period_ns;
+    } else {
+        struct timespec ts;
+        clock_gettime(CLOCK_REALTIME, &ts);
+        d->epoch_offset_ns =
+            (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec - bc_clock_now_ns(&d->clock);
+    }
+    d->epoch_known = true;
 }
 
 int bc_daemon_run(bc_daemon *d)
@@ -48,6 +96,7 @@ int bc_daemon_run(bc_daemon *d)
     const int64_t watchdog_ns = (int64_t)d->watchdog_usec * 1000 / 2;
     bool ready_sent = false;
     uint64_t cycles = 0;
+    snprintf(d->stop_why, sizeof d->stop_why, "SIGINT/SIGTERM");
     for (;;) {
         if (stop_requested)
             break;
@@ -58,15 +107,31 @@ int bc_daemon_run(bc_daemon *d)
         if (d->replay)
             bc_clock_sim_set_ns(&d->log_clock, next - t0);
         bc_daemon_poll_can(d);
+        if (d->replay && d->can_ended && d->can.counters.rx_frames == 0) {
+            /* an empty file, or one that is not a candump log: exiting 0
+             * after supervising nothing would look like a good run */
+            const char *why = bc_canport_last_error(&d->can);
+            fprintf(stderr, "brakecurved: --replay %s: not a CAN log: no frame in it (%s)\n",
+                    d->log_name, why && why[0] ? why : "the file is empty");
+            d->fatal = true;
+            snprintf(d->stop_why, sizeof d->stop_why, "not a CAN log");
+            return 1;
+        }
+        epoch_init(d, t0, period_ns);
         bc_daemon_poll_dds(d, now);
         bc_onboard_inputs in;
         bc_daemon_cycle_inputs(d, now, &in);
+        bc_restart_inputs(d, &in);
         bc_onboard_output out;
         bc_onboard_cycle(d->ob, &in, &out);
+        bc_restart_cycle(d, now, &in, &out);
+        d->last_out = out;
         if (out.curves_changed)
             d->curves_version++;
         bc_publish_cycle(d, now, &out);
         if (d->record) {
+            if (cycles == 0)
+                bc_record_start(d->record, d, now);
             if (out.curves_changed)
                 bc_record_curves(d->record, d, now);
             bc_record_limits(d->record, d, now, &out);
@@ -77,10 +142,17 @@ int bc_daemon_run(bc_daemon *d)
             last_health = now;
         }
         if (!d->as_fast_as_possible) {
-            int64_t used = bc_clock_now_ns(&d->clock) - start_real;
+            /* A cycle overruns when it ends after the next cycle's deadline,
+             * whatever delayed it: its own computation, or the process not
+             * running at all (preempted, stopped: then the wake-up is late
+             * and the computation short) */
+            int64_t end = bc_clock_now_ns(&d->clock);
+            int64_t used = end - start_real;
             stats_add(&d->cycle_stats, (uint32_t)(used / 1000));
-            if (used > period_ns)
+            if (end > next + period_ns) {
                 d->cycle_stats.overruns++;
+                d->cycle_stats.missed_deadlines += (uint64_t)((end - next) / period_ns);
+            }
         }
         /* The watchdog is fed only here: if the loop stops advancing, systemd
          * sees it (WatchdogSec). */
@@ -93,10 +165,14 @@ int bc_daemon_run(bc_daemon *d)
             last_watchdog = now;
         }
         cycles++;
-        if (d->max_cycles && cycles >= d->max_cycles)
+        if (d->max_cycles && cycles >= d->max_cycles) {
+            snprintf(d->stop_why, sizeof d->stop_why, "--cycles %" PRIu64, d->max_cycles);
             break;
-        if (d->replay && d->can_ended)
+        }
+        if (d->replay && d->can_ended) {
+            snprintf(d->stop_why, sizeof d->stop_why, "end of the log");
             break;
+        }
         next += period_ns;
         if (!d->as_fast_as_possible && bc_clock_now_ns(&d->clock) > next) {
             /* overrun: skip the missed deadlines, keep the phase */

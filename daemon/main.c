@@ -1,6 +1,7 @@
 /* brakecurved: start-up and shutdown (docs/daemon.md). */
 #include <errno.h>
 #include <inttypes.h>
+#include <inttypes.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -27,16 +28,24 @@ static const char help[] =
     "  --config FILE            configuration (brakecurve-daemon/1, docs/daemon.md)\n"
     "  --replay LOG             take the CAN input from this candump log instead\n"
     "  --as-fast-as-possible    with --replay: run on a simulated clock, no waiting\n"
-    "  --record OUT.jsonl       write every published sample as one JSON line\n"
-    "  --cycles N               stop after N cycles\n"
+    "  --record OUT.jsonl       append every published sample as one JSON line\n"
+    "  --cycles N               stop after N cycles (N >= 1)\n"
     "  --no-dds                 do not publish over DDS\n"
+    "  --state FILE             the state kept across restarts (restart.state_file)\n"
+    "  --acknowledge-trip       the driver acknowledges a train trip latched before\n"
+    "                           this start (it ends at standstill)\n"
     "  --help, --version\n"
     "\n"
-    "Exit codes: 0 stopped normally, 1 start-up failed, 2 wrong arguments.\n";
+    "After a start the emergency brake is commanded until the train is at\n"
+    "standstill and a fresh movement authority is there (docs/daemon.md,\n"
+    "\"Restart on the safe side\").\n"
+    "\n"
+    "Exit codes: 0 stopped normally, 1 start-up failed or the input is not\n"
+    "usable, 2 wrong arguments.\n";
 
 typedef struct args {
-    const char *config, *replay, *record;
-    bool fast, no_dds;
+    const char *config, *replay, *record, *state;
+    bool fast, no_dds, acknowledge_trip;
     uint64_t cycles;
 } args;
 
@@ -56,8 +65,11 @@ static int parse_args(int argc, char **argv, args *a)
             a->fast = true;
         } else if (strcmp(o, "--no-dds") == 0) {
             a->no_dds = true;
+        } else if (strcmp(o, "--acknowledge-trip") == 0) {
+            a->acknowledge_trip = true;
         } else if ((strcmp(o, "--config") == 0 || strcmp(o, "--replay") == 0 ||
-                    strcmp(o, "--record") == 0 || strcmp(o, "--cycles") == 0) &&
+                    strcmp(o, "--record") == 0 || strcmp(o, "--cycles") == 0 ||
+                    strcmp(o, "--state") == 0) &&
                    !has_value) {
             fprintf(stderr, "brakecurved: %s needs a value\n", o);
             return -1;
@@ -67,11 +79,15 @@ static int parse_args(int argc, char **argv, args *a)
             a->replay = argv[++i];
         } else if (strcmp(o, "--record") == 0) {
             a->record = argv[++i];
+        } else if (strcmp(o, "--state") == 0) {
+            a->state = argv[++i];
         } else if (strcmp(o, "--cycles") == 0) {
-            char *end;
+            char *end = NULL;
             errno = 0;
-            unsigned long long n = strtoull(argv[++i], &end, 10);
-            if (*end || errno || n == 0) {
+            const char *v = argv[++i];
+            /* strtoull takes "-5" as 2^64 - 5: digits only */
+            unsigned long long n = (*v >= '0' && *v <= '9') ? strtoull(v, &end, 10) : 0;
+            if (n == 0 || *end || errno) {
                 fprintf(stderr, "brakecurved: --cycles: '%s' is not a positive integer\n", argv[i]);
                 return -1;
             }
@@ -141,6 +157,85 @@ out:
     return rc;
 }
 
+/* The state file: --state, else restart.state_file, else the folder systemd
+ * gives (StateDirectory=), else none. */
+static const char *state_path(const bc_daemon *d, const args *a, char *buf, size_t n)
+{
+    if (a->state)
+        return a->state;
+    if (d->cfg.state_path[0])
+        return d->cfg.state_path;
+    const char *dir = getenv("STATE_DIRECTORY");
+    if (dir && dir[0] && !strchr(dir, ':')) {
+        snprintf(buf, n, "%s/brakecurved.state", dir);
+        return buf;
+    }
+    return NULL;
+}
+
+/* One line on stderr as the loop starts: what this run supervises with. */
+static void print_start_line(const bc_daemon *d, const args *a)
+{
+    char inputs[1400] = "";
+    size_t k = 0;
+    if (d->can_open)
+        k += (size_t)snprintf(inputs + k, sizeof inputs - k, "CAN %s%s (DBC %s)",
+                              d->replay ? "log " : "SocketCAN ",
+                              d->replay ? d->log_name : d->cfg.can_interface, d->cfg.dbc_path);
+    if (d->cfg.dds_inputs && k < sizeof inputs)
+        k += (size_t)snprintf(inputs + k, sizeof inputs - k, "%sDDS", k ? " + " : "");
+    if (!k)
+        snprintf(inputs, sizeof inputs, "none (the safe reaction until the end)");
+    char dds[64];
+    if (d->dds)
+        snprintf(dds, sizeof dds, "domain %d", d->cfg.dds_domain);
+    else
+        snprintf(dds, sizeof dds, "off");
+    const bc_restart *r = &d->rs;
+    fprintf(stderr,
+            "brakecurved %s: config %s, train %s, cycle %d ms, %s, inputs: %s, DDS: %s, "
+            "state: %s%s%s, start: %s%s%s\n",
+            BC_VERSION, a->config, d->train_id_json, d->cfg.cycle_ms,
+            d->as_fast_as_possible ? "as fast as possible" : "real time", inputs, dds,
+            bc_state_origin_name(r->origin), r->path[0] ? " " : "", r->path,
+            r->active ? "EB until" : "supervising", r->need_standstill ? " standstill" : "",
+            r->need_dds_ma ? (r->need_standstill ? " and a DDS MA" : " a DDS MA") : "");
+}
+
+/* One line on stderr at exit: what the run did. */
+static void print_summary(const bc_daemon *d)
+{
+    char rej[1024];
+    size_t k = 0;
+    static const char *const kinds[BC_INPUT_KINDS] = {"speed_position", "brake_pipe", "train_data",
+                                                      "movement_authority", "can"};
+    rej[0] = '\0';
+    for (int i = 0; i < BC_INPUT_KINDS; i++)
+        for (int r = 0; r < BC_REJECT_REASONS; r++)
+            if (d->stats[i].rejected[r] && k < sizeof rej)
+                k += (size_t)snprintf(rej + k, sizeof rej - k, "%s%s %s %" PRIu64, k ? ", " : "",
+                                      kinds[i], bc_reject_reason_name((bc_reject_reason)r),
+                                      d->stats[i].rejected[r]);
+    bc_cycle_summary cs;
+    bc_cycle_stats_summarize(&d->cycle_stats, &cs);
+    char times[128] = "cycle times not measured (as fast as possible)";
+    if (!d->as_fast_as_possible)
+        snprintf(times, sizeof times,
+                 "cycle time median %" PRIu32 " us p99 %" PRIu32 " us (last %" PRIu32
+                 " cycles) max %" PRIu32 " us",
+                 cs.median_us, cs.p99_us, cs.n, d->cycle_stats.max_us_run);
+    const bc_onboard_output *o = &d->last_out;
+    char final[128] = "none (no cycle)";
+    if (d->ob->cycle > 0)
+        snprintf(final, sizeof final, "%s%s (safe reason %s)", bc_sup_status_name(o->status),
+                 o->eb ? ", EB" : "", bc_safe_reason_name(o->safe_reason));
+    fprintf(stderr,
+            "brakecurved: stopped (%s) after %" PRIu64 " cycles, %" PRIu64
+            " overruns (%" PRIu64 " deadlines missed), %s, rejected inputs: %s, final status: %s\n",
+            d->stop_why[0] ? d->stop_why : "start-up", d->ob->cycle, d->cycle_stats.overruns,
+            d->cycle_stats.missed_deadlines, times, k ? rej : "none", final);
+}
+
 static int open_can(bc_daemon *d, const args *a)
 {
     char err[512];
@@ -172,6 +267,7 @@ static int open_can(bc_daemon *d, const args *a)
     }
     d->can_open = true;
     d->replay = log != NULL;
+    d->log_name = log;
     return 0;
 }
 
@@ -189,6 +285,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "brakecurved: %s\n", err);
         return 1;
     }
+    bc_json_escape(d.cfg.train_id, d.train_id_json, sizeof d.train_id_json);
     if (bc_scenario_read(d.cfg.scenario_path, &sc, err, sizeof err) < 0) {
         fprintf(stderr, "brakecurved: %s\n", err);
         return 1;
@@ -219,7 +316,9 @@ int main(int argc, char **argv)
     if ((a.replay || d.cfg.can_port != BC_CAN_NONE) && open_can(&d, &a) < 0)
         goto out;
     if (a.record) {
-        d.record = fopen(a.record, "w");
+        /* appended, never truncated: a record is evidence (the next run adds
+         * its own lines after a Start line) */
+        d.record = fopen(a.record, "a");
         if (!d.record) {
             fprintf(stderr, "brakecurved: --record %s: %s\n", a.record, strerror(errno));
             goto out;
@@ -247,11 +346,19 @@ int main(int argc, char **argv)
         if (bc_notify_watchdog_interval(&usec) > 0)
             d.watchdog_usec = usec;
     }
+    char state_buf[BC_DAEMON_PATH_MAX + 32];
+    if (bc_restart_init(&d, state_path(&d, &a, state_buf, sizeof state_buf),
+                        d.cfg.standstill_required, a.acknowledge_trip) < 0)
+        goto out;
+    print_start_line(&d, &a);
     char status[96];
     snprintf(status, sizeof status, "supervising train %s every %d ms", d.cfg.train_id,
              d.cfg.cycle_ms);
     bc_notify_status(status);
     code = bc_daemon_run(&d);
+    if (bc_restart_close(&d) < 0)
+        code = 1;
+    print_summary(&d);
 out:
     bc_publish_close(&d);
     if (bc_publish_dropped() || bc_publish_failed())

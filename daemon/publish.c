@@ -162,7 +162,7 @@ static void publish_curves(bc_daemon *d, bc_dds *dds, int64_t now_ns)
     const bc_onboard *ob = d->ob;
     c->curves_version = d->curves_version;
     c->cycle = ob->cycle;
-    c->output_time_ns = now_ns;
+    c->output_time_ns = bc_daemon_epoch_ns(d, now_ns);
     c->model_source = (brakecurve_ModelSource)d->model_source;
     c->confidence_level_pct = d->confidence_level_pct;
     int n = ob->n_targets < brakecurve_CURVES_MAX_TARGETS ? ob->n_targets
@@ -186,12 +186,6 @@ static void publish_curves(bc_daemon *d, bc_dds *dds, int64_t now_ns)
     slot_commit(sl, BC_DDS_BRAKING_CURVES);
 }
 
-static int cmp_u32(const void *a, const void *b)
-{
-    uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
-    return (x > y) - (x < y);
-}
-
 static void publish_health(bc_daemon *d, bc_dds *dds, int64_t now_ns)
 {
     slot *sl = slot_acquire(d);
@@ -199,20 +193,16 @@ static void publish_health(bc_daemon *d, bc_dds *dds, int64_t now_ns)
         return;
     brakecurve_Health *h = &sl->u.health;
     bc_dds_sample_init(dds, BC_DDS_HEALTH, h);
-    h->output_time_ns = now_ns;
+    h->output_time_ns = bc_daemon_epoch_ns(d, now_ns);
     h->last_cycle = d->ob->cycle;
     h->cycle_overruns = d->cycle_stats.overruns;
-    uint32_t n = d->cycle_stats.n < BC_STATS_WINDOW ? d->cycle_stats.n : BC_STATS_WINDOW;
-    static uint32_t sorted[BC_STATS_WINDOW];
-    memcpy(sorted, d->cycle_stats.us, n * sizeof *sorted);
-    qsort(sorted, n, sizeof *sorted, cmp_u32);
-    h->stats_cycles = n;
-    if (n) {
-        h->cycle_time_min_us = sorted[0];
-        h->cycle_time_median_us = sorted[n / 2];
-        h->cycle_time_p99_us = sorted[(n * 99) / 100];
-        h->cycle_time_max_us = sorted[n - 1];
-    }
+    bc_cycle_summary cs;
+    bc_cycle_stats_summarize(&d->cycle_stats, &cs);
+    h->stats_cycles = cs.n;
+    h->cycle_time_min_us = cs.min_us;
+    h->cycle_time_median_us = cs.median_us;
+    h->cycle_time_p99_us = cs.p99_us;
+    h->cycle_time_max_us = cs.max_us;
     for (int k = 0; k < BC_INPUT_KINDS && k < brakecurve_INPUT_KIND_COUNT; k++) {
         const bc_input_stats *s = &d->stats[k];
         h->inputs[k].age_ns = s->accepted ? now_ns - s->last_ns : -1;
@@ -235,8 +225,8 @@ void bc_publish_cycle(bc_daemon *d, int64_t now_ns, const bc_onboard_output *o)
         brakecurve_SupervisionLimits *l = &sl->u.limits;
         bc_dds_sample_init(dds, BC_DDS_SUPERVISION_LIMITS, l);
         l->cycle = o->cycle;
-        l->input_time_ns = d->in.speed_ns;
-        l->output_time_ns = now_ns;
+        l->input_time_ns = bc_daemon_epoch_ns(d, d->in.speed_ns);
+        l->output_time_ns = bc_daemon_epoch_ns(d, now_ns);
         l->curves_version = d->curves_version;
         l->monitoring = (brakecurve_Monitoring)o->monitoring;
         l->status = (brakecurve_SupervisionStatus)o->status;

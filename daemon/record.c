@@ -1,7 +1,8 @@
 /* The record of a daemon run (--record OUT.jsonl): every published sample
  * as one JSON line, formatted so that two runs with the same inputs give
  * byte-identical files (fixed key order, %.17g numbers, null for NaN, the
- * clock's time and no wall clock). */
+ * time base of docs/daemon.md "Time": the replayed log's own timestamps in
+ * a replay, the UNIX epoch live). */
 #include <inttypes.h>
 #include <math.h>
 #include <stdio.h>
@@ -26,7 +27,7 @@ void bc_record_limits(FILE *f, const bc_daemon *d, int64_t now_ns, const bc_onbo
     fprintf(f,
             "{\"topic\":\"SupervisionLimits\",\"train_id\":\"%s\",\"cycle\":%" PRIu64
             ",\"time_ns\":%" PRId64 ",\"curves_version\":%" PRIu32,
-            d->cfg.train_id, o->cycle, now_ns, d->curves_version);
+            d->train_id_json, o->cycle, bc_daemon_epoch_ns(d, now_ns), d->curves_version);
     fprintf(f, ",\"monitoring\":\"%s\",\"status\":\"%s\",\"safe_reason\":\"%s\"",
             bc_sup_monitoring_name(o->monitoring), bc_sup_status_name(o->status),
             bc_safe_reason_name(o->safe_reason));
@@ -55,7 +56,8 @@ void bc_record_curves(FILE *f, const bc_daemon *d, int64_t now_ns)
     fprintf(f,
             "{\"topic\":\"BrakingCurves\",\"train_id\":\"%s\",\"time_ns\":%" PRId64
             ",\"curves_version\":%" PRIu32 ",\"model_source\":\"%s\",\"targets\":[",
-            d->cfg.train_id, now_ns, d->curves_version, model_names[d->model_source]);
+            d->train_id_json, bc_daemon_epoch_ns(d, now_ns), d->curves_version,
+            model_names[d->model_source]);
     for (int i = 0; i < ob->n_targets; i++) {
         bc_curve_point pts[64];
         int n = bc_onboard_sample_curves(ob, i, bc_kmh_to_mps(5.0), 64, pts);
@@ -82,7 +84,7 @@ void bc_record_health(FILE *f, const bc_daemon *d, int64_t now_ns)
     fprintf(f,
             "{\"topic\":\"Health\",\"train_id\":\"%s\",\"time_ns\":%" PRId64
             ",\"last_cycle\":%" PRIu64 ",\"inputs\":{",
-            d->cfg.train_id, now_ns, d->ob->cycle);
+            d->train_id_json, bc_daemon_epoch_ns(d, now_ns), d->ob->cycle);
     static const char *const kinds[BC_INPUT_KINDS] = {"speed_position", "brake_pipe", "train_data",
                                                       "movement_authority", "can"};
     for (int k = 0; k < BC_INPUT_KINDS; k++) {
@@ -94,5 +96,50 @@ void bc_record_health(FILE *f, const bc_daemon *d, int64_t now_ns)
                         s->rejected[r]);
         fputc('}', f);
     }
-    fputs("}}\n", f);
+    fputc('}', f);
+    if (!d->as_fast_as_possible) {
+        /* real time only: a replay as fast as possible has no cycle times,
+         * and its record stays byte-identical between runs */
+        bc_cycle_summary cs;
+        bc_cycle_stats_summarize(&d->cycle_stats, &cs);
+        fprintf(f,
+                ",\"cycle_overruns\":%" PRIu64 ",\"missed_deadlines\":%" PRIu64
+                ",\"stats_cycles\":%" PRIu32 ",\"cycle_time_median_us\":%" PRIu32
+                ",\"cycle_time_p99_us\":%" PRIu32 ",\"cycle_time_max_us\":%" PRIu32,
+                d->cycle_stats.overruns, d->cycle_stats.missed_deadlines, cs.n, cs.median_us,
+                cs.p99_us, cs.max_us);
+    }
+    fputs("}\n", f);
+}
+
+void bc_json_escape(const char *s, char *out, size_t n)
+{
+    size_t k = 0;
+    for (; *s && k + 7 <= n; s++) {
+        unsigned char c = (unsigned char)*s;
+        if (c == '"' || c == '\\') {
+            out[k++] = '\\';
+            out[k++] = (char)c;
+        } else if (c < 0x20 || c == 0x7f) {
+            k += (size_t)snprintf(out + k, n - k, "\\u%04x", c);
+        } else
+            out[k++] = (char)c;
+    }
+    if (n)
+        out[k < n ? k : n - 1] = '\0';
+}
+
+/* The first line a run appends: where one run ends and the next begins in
+ * an appended record, and how the run started (docs/daemon.md). */
+void bc_record_start(FILE *f, const bc_daemon *d, int64_t now_ns)
+{
+    const bc_restart *r = &d->rs;
+    fprintf(f,
+            "{\"topic\":\"Start\",\"train_id\":\"%s\",\"time_ns\":%" PRId64
+            ",\"replay\":%s,\"state\":\"%s\",\"trip_restored\":%s",
+            d->train_id_json, bc_daemon_epoch_ns(d, now_ns), d->replay ? "true" : "false",
+            bc_state_origin_name(r->origin), r->restored.trip ? "true" : "false");
+    flag(f, "wait_standstill", r->need_standstill);
+    flag(f, "wait_dds_ma", r->need_dds_ma);
+    fputs("}\n", f);
 }

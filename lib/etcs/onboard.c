@@ -10,7 +10,7 @@
 #include "physics/units.h"
 
 static const char *const safe_names[BC_SAFE_REASONS] = {
-    "none", "speed_unknown", "input_invalid", "curves_failed", "no_authority",
+    "none", "speed_unknown", "input_invalid", "curves_failed", "no_authority", "start_up",
 };
 
 const char *bc_safe_reason_name(bc_safe_reason r)

@@ -31,6 +31,8 @@ typedef enum {
     BC_SAFE_INPUT_INVALID, /* a sample out of range, NaN, fronts out of order */
     BC_SAFE_CURVES_FAILED, /* a target's curves could not be built (deceleration <= 0) */
     BC_SAFE_NO_AUTHORITY,  /* the front is at or beyond the EOA */
+    BC_SAFE_START_UP,      /* after a start, until standstill and a fresh MA (the
+                              daemon's, docs/daemon.md "Restart on the safe side") */
     BC_SAFE_REASONS
 } bc_safe_reason;
 

@@ -405,6 +405,7 @@ static int read_line(bc_candump_reader *r, size_t *n, int *too_long)
         return 1;
     }
     int c, any = 0;
+    size_t taken = 0;
     while ((c = getc(r->fp)) != EOF) {
         any = 1;
         if (c == '\n')
@@ -413,6 +414,10 @@ static int read_line(bc_candump_reader *r, size_t *n, int *too_long)
             r->buf[(*n)++] = (char)c;
         else
             *too_long = 1;
+        /* a "line" without end (/dev/zero, a binary file) is cut into
+         * pieces, each rejected: the caller sees the input advance */
+        if (++taken >= BC_CANDUMP_LINE_CUT)
+            break;
     }
     if (c == EOF && ferror(r->fp))
         return -EIO;

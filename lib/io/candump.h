@@ -52,6 +52,8 @@
 #define BC_CANDUMP_LINE_MAX 192
 /* Longest line the reader accepts (longer ones are rejected). */
 #define BC_CANDUMP_READ_MAX 511
+/* a longer line without '\n' is read (and rejected) in pieces of this size */
+#define BC_CANDUMP_LINE_CUT 65536
 #define BC_CANDUMP_ERR_MAX 256
 
 typedef struct bc_can_frame {

@@ -10,12 +10,14 @@
 #include "io/json_util.h"
 
 static const char *const top_keys[] = {"format", "train_id", "cycle_ms", "scenario",
-                                       "train",  "inputs",   "dds",      "realtime"};
+                                       "train",  "inputs",   "dds",      "realtime",
+                                       "restart"};
 static const char *const train_keys[] = {"file", "confidence_level_pct"};
 static const char *const input_keys[] = {"max_age_ms", "can", "dds"};
 static const char *const can_keys[] = {"port", "interface", "log", "dbc"};
 static const char *const dds_keys[] = {"enabled", "domain"};
 static const char *const rt_keys[] = {"mlock", "priority"};
+static const char *const restart_keys[] = {"state_file", "standstill_required"};
 static const char *const port_names[] = {"none", "socketcan", "candump"};
 
 #define N(a) (sizeof(a) / sizeof((a)[0]))
@@ -97,7 +99,10 @@ static int read_small_objects(bc__jctx *c, json_t *doc, bc_daemon_config *d)
         if (rc == 0)
             rc = bc__jget_bool(c, o, "enabled", 0, &d->dds_enabled);
         if (rc >= 0)
-            rc = bc__jget_int(c, o, "domain", 0, 232, 0, &d->dds_domain);
+            /* Cyclone DDS 0.10 refuses domains above 230 with the default
+             * port mapping (7400 + 250 d + offsets must fit 16 bits for
+             * every participant index; tried: 231 and 232 fail) */
+            rc = bc__jget_int(c, o, "domain", 0, BC_DDS_DOMAIN_MAX, 0, &d->dds_domain);
         bc__jpath_pop(c, mark);
     }
     if (rc < 0)
@@ -116,6 +121,23 @@ static int read_small_objects(bc__jctx *c, json_t *doc, bc_daemon_config *d)
     return rc < 0 ? rc : 0;
 }
 
+static int read_restart(bc__jctx *c, json_t *doc, const char *dir, bc_daemon_config *d)
+{
+    json_t *o = NULL;
+    int rc = bc__jget_object(c, doc, "restart", 0,
+                             "an object {\"state_file\", \"standstill_required\"}", &o);
+    if (rc <= 0)
+        return rc;
+    size_t mark = bc__jpath_key(c, "restart");
+    rc = bc__jcheck_keys(c, o, restart_keys, N(restart_keys), NULL);
+    if (rc == 0)
+        rc = get_path(c, o, "state_file", dir, 0, d->state_path, sizeof d->state_path);
+    if (rc >= 0)
+        rc = bc__jget_bool(c, o, "standstill_required", 0, &d->standstill_required);
+    bc__jpath_pop(c, mark);
+    return rc < 0 ? rc : 0;
+}
+
 static int build(bc__jctx *c, json_t *doc, const char *dir, bc_daemon_config *ret)
 {
     bc_daemon_config d;
@@ -126,6 +148,7 @@ static int build(bc__jctx *c, json_t *doc, const char *dir, bc_daemon_config *re
     snprintf(d.can_interface, sizeof d.can_interface, "can0");
     d.dds_enabled = true;
     d.mlock = true;
+    d.standstill_required = true;
     const char *format = NULL, *id = NULL;
     json_t *train = NULL, *in = NULL;
     int rc = bc__jexpect_object(c, doc, "an object");
@@ -164,6 +187,8 @@ static int build(bc__jctx *c, json_t *doc, const char *dir, bc_daemon_config *re
     }
     if (rc >= 0)
         rc = read_small_objects(c, doc, &d);
+    if (rc >= 0)
+        rc = read_restart(c, doc, dir, &d);
     if (rc < 0)
         return rc;
     snprintf(d.train_id, sizeof d.train_id, "%s", id);

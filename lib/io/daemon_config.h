@@ -10,6 +10,7 @@
 
 #define BC_DAEMON_PATH_MAX 1024
 #define BC_TRAIN_ID_MAX 32
+#define BC_DDS_DOMAIN_MAX 230 /* the highest domain Cyclone DDS 0.10 accepts */
 
 typedef enum { BC_CAN_NONE = 0, BC_CAN_SOCKETCAN, BC_CAN_CANDUMP } bc_can_port_kind;
 
@@ -25,10 +26,15 @@ typedef struct bc_daemon_config {
     char can_log_path[BC_DAEMON_PATH_MAX];    /* candump log for port "candump" */
     char dbc_path[BC_DAEMON_PATH_MAX];        /* signal database, required with CAN */
     bool dds_enabled;                         /* dds.enabled, default true */
-    int dds_domain;                           /* dds.domain 0-232, default 0 */
+    int dds_domain;                           /* dds.domain 0-230, default 0 */
     bool dds_inputs; /* inputs.dds: take SpeedPosition/BrakePipe/MA from DDS */
     bool mlock;      /* realtime.mlock, default true */
     int rt_priority; /* realtime.priority: 0 = no SCHED_FIFO, 1-99 */
+    /* restart.state_file: the state kept across restarts ("" = none) */
+    char state_path[BC_DAEMON_PATH_MAX];
+    /* restart.standstill_required (default true): after a start, EB until
+     * standstill and a fresh MA */
+    bool standstill_required;
 } bc_daemon_config;
 
 /* Read a configuration file. Returns 0 or a negative errno with a one-line

@@ -371,6 +371,10 @@ static int log_fetch(struct bc_canport *p)
         if (rc == -EINVAL) {
             p->counters.rx_log_rejected++;
             p->last_error = NULL; /* the reader's "file:line: reason" */
+            /* nothing but rejected lines from the start: not a candump log
+             * (a binary file, /dev/zero), not an endless stream to skip */
+            if (!p->log_started && p->counters.rx_log_rejected >= BC_CANPORT_LOG_PROBE_LINES)
+                return -EBADMSG;
             continue;
         }
         if (rc < 0) {
@@ -411,8 +415,10 @@ static int log_read(struct bc_canport *p, int64_t timeout_ns, bc_can_frame *ret_
     int64_t deadline = timeout_ns < 0 ? -1 : bc_clock_now_ns(clk) + timeout_ns;
     for (;;) {
         int rc = log_fetch(p);
-        if (rc < 0)
+        if (rc < 0) {
+            p->status = BC_CANPORT_END; /* no frame will come: later reads say so */
             return rc;
+        }
         if (rc == 0) {
             p->status = BC_CANPORT_END;
             return -ENODATA;

@@ -40,6 +40,8 @@
  * filters passes every frame. Error frames are never filtered. */
 #define BC_CAN_INV_FILTER 0x20000000u
 #define BC_CANPORT_FILTERS_MAX 32
+/* a log whose first this many lines are all rejected is not a candump log */
+#define BC_CANPORT_LOG_PROBE_LINES 32
 struct bc_can_filter {
     uint32_t id;
     uint32_t mask;
@@ -181,8 +183,11 @@ int bc_canport_open_pair(struct bc_canport *a, struct bc_canport *b, const char 
  * clock's "now" base (kernel time mapped onto it / the pacing deadline / the
  * writer's now); 0 when no frame came within the timeout; -ENODATA when no
  * frame will ever come (end of log, other end of the pair closed; status
- * END); -EIO on a log read error; -ENETDOWN / -ENODEV when the interface
- * went away (status DOWN); other negative errno of recvmsg/ppoll. On every
+ * END); -EIO on a log read error (status END); -ENETDOWN / -ENODEV when the interface
+ * went away (status DOWN); -EBADMSG when the log's first
+ * BC_CANPORT_LOG_PROBE_LINES lines are all rejected (not a candump log;
+ * status END, the last error names the line); other negative errno of
+ * recvmsg/ppoll. On every
  * non-1 return *ret_frame is untouched. */
 int bc_canport_read(struct bc_canport *p, int64_t timeout_ns, bc_can_frame *ret_frame,
                     int64_t *ret_rx_ns);
