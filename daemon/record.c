@@ -35,6 +35,7 @@ void bc_record_limits(FILE *f, const bc_daemon *d, int64_t now_ns, const bc_onbo
     flag(f, "tco", o->tco);
     flag(f, "sb", o->sb);
     flag(f, "eb", o->eb);
+    flag(f, "trip", o->trip);
     num(f, "v_est_mps", d->in.have_speed ? d->in.v_mps : NAN);
     num(f, "front_m", d->in.have_position ? d->in.front_m : NAN);
     num(f, "v_mrsp_mps", o->v_mrsp_mps);

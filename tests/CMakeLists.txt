@@ -111,6 +111,21 @@ set_tests_properties(daemon_dds PROPERTIES TIMEOUT 120)
 add_test(NAME daemon_notify COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-notify-tests.sh
   $<TARGET_FILE:brakecurved> ${PROJECT_SOURCE_DIR})
 set_tests_properties(daemon_notify PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+# Restart on the safe side: start-up EB until standstill and a fresh MA,
+# trip and EB kept in the state file, record appended on the log's time.
+add_test(NAME daemon_restart COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-restart-tests.sh
+  $<TARGET_FILE:brakecurved> ${PROJECT_SOURCE_DIR})
+set_tests_properties(daemon_restart PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+# Not-a-CAN-log replays, --cycles, the train id in JSON, the DDS domain
+# bound, an overrun counted after a 1.5 s stall, start line and summary.
+add_test(NAME daemon_defects COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-defect-tests.sh
+  $<TARGET_FILE:brakecurved> ${PROJECT_SOURCE_DIR})
+set_tests_properties(daemon_defects PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77)
+# Soak: 2 minutes in real time on the looped demo with DDS out (domain 71):
+# no overrun, memory and descriptors flat (the 1-hour figures: docs/daemon.md).
+add_test(NAME daemon_soak COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/soak.sh
+  $<TARGET_FILE:brakecurved> ${PROJECT_SOURCE_DIR} 120 71)
+set_tests_properties(daemon_soak PROPERTIES TIMEOUT 240)
 # brakecurved with DDS inputs fed by `bcurve feed --dds` over loopback DDS (domain 62);
 # dds_pub_inputs publishes MovementAuthority and TrainData samples to it.
 add_executable(dds_pub_inputs dds_pub_inputs.c)
