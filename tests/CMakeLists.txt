@@ -126,6 +126,12 @@ set_tests_properties(daemon_defects PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77)
 add_test(NAME daemon_soak COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/soak.sh
   $<TARGET_FILE:brakecurved> ${PROJECT_SOURCE_DIR} 120 71)
 set_tests_properties(daemon_soak PROPERTIES TIMEOUT 240)
+# The README's HIL commands exactly as written (DDS domain 0 over
+# sim-feeds/dds/cyclonedds-loopback.xml, in a private network namespace
+# when unshare is permitted).
+add_test(NAME readme_hil COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-readme-hil-tests.sh
+  ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+set_tests_properties(readme_hil PROPERTIES TIMEOUT 240)
 # brakecurved with DDS inputs fed by `bcurve feed --dds` over loopback DDS (domain 62);
 # dds_pub_inputs publishes MovementAuthority and TrainData samples to it.
 add_executable(dds_pub_inputs dds_pub_inputs.c)
