@@ -139,6 +139,10 @@ target_link_libraries(dds_pub_inputs PRIVATE bc_dds)
 add_test(NAME daemon_dds_inputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-dds-input-tests.sh
   $<TARGET_FILE:brakecurved> $<TARGET_FILE:bcurve> ${PROJECT_SOURCE_DIR} 62 $<TARGET_FILE:dds_pub_inputs>)
 set_tests_properties(daemon_dds_inputs PROPERTIES TIMEOUT 120)
+# After a restart whose last MA came from DDS, EB until a DDS MA (domain 72).
+add_test(NAME daemon_restart_dds COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-restart-dds-tests.sh
+  $<TARGET_FILE:brakecurved> $<TARGET_FILE:bcurve> ${PROJECT_SOURCE_DIR} 72 $<TARGET_FILE:dds_pub_inputs>)
+set_tests_properties(daemon_restart_dds PROPERTIES TIMEOUT 120)
 # `bcurve feed --replay`: the demo's log paced onto DDS into brakecurved, with
 # bcurve watch (domain 63); onto SocketCAN (skipped, exit 77, without AF_CAN).
 add_test(NAME feed_replay_dds COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-feed-replay-tests.sh

@@ -37,6 +37,8 @@ static void minimal_file_takes_the_documented_defaults(void **state)
     assert_int_equal(c.dds_domain, 0);
     assert_true(c.mlock);
     assert_int_equal(c.rt_priority, 0);
+    assert_string_equal(c.state_path, "");
+    assert_true(c.standstill_required);
 }
 
 static void full_file_is_read_with_paths_resolved(void **state)
@@ -50,9 +52,13 @@ static void full_file_is_read_with_paths_resolved(void **state)
                            " \"inputs\": {\"max_age_ms\": 300, \"can\": {\"port\": \"candump\","
                            " \"log\": \"demo.candump\", \"dbc\": \"../can/brakecurve.dbc\"}},"
                            " \"dds\": {\"enabled\": false, \"domain\": 7},"
-                           " \"realtime\": {\"mlock\": false, \"priority\": 40}}",
+                           " \"realtime\": {\"mlock\": false, \"priority\": 40},"
+                           " \"restart\": {\"state_file\": \"st/demo.state\","
+                           " \"standstill_required\": false}}",
                            &c, err),
                      0);
+    assert_string_equal(c.state_path, "/etc/brakecurve/st/demo.state");
+    assert_false(c.standstill_required);
     assert_int_equal(c.cycle_ms, 50);
     assert_string_equal(c.scenario_path, "/abs/s.json");
     assert_string_equal(c.train_file_path, "/etc/brakecurve/t.json");
@@ -97,6 +103,16 @@ static void errors_name_file_and_field(void **state)
         {"{\"format\": \"brakecurve-daemon/1\", \"train_id\": \"t\", \"scenario\": \"s\","
          " \"dds\": {\"domain\": -1}}",
          "dds.domain"},
+        /* Cyclone DDS 0.10 refuses 231 and 232 (the port mapping overflows) */
+        {"{\"format\": \"brakecurve-daemon/1\", \"train_id\": \"t\", \"scenario\": \"s\","
+         " \"dds\": {\"domain\": 231}}",
+         "dds.domain"},
+        {"{\"format\": \"brakecurve-daemon/1\", \"train_id\": \"t\", \"scenario\": \"s\","
+         " \"restart\": {\"standstill_required\": \"no\"}}",
+         "restart.standstill_required"},
+        {"{\"format\": \"brakecurve-daemon/1\", \"train_id\": \"t\", \"scenario\": \"s\","
+         " \"restart\": {\"state\": \"x\"}}",
+         "restart.state"},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         bc_daemon_config c;
