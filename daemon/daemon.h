@@ -92,7 +92,7 @@ typedef struct bc_train_models {
 typedef struct bc_cycle_stats {
     uint32_t n;
     uint32_t us[BC_STATS_WINDOW];
-    uint64_t overruns;        /* cycles that ended after the next cycle's deadline */
+    uint64_t overruns;         /* cycles that ended after the next cycle's deadline */
     uint64_t missed_deadlines; /* deadlines skipped because of them */
     uint32_t max_us_run;       /* longest cycle since start */
 } bc_cycle_stats;
@@ -120,15 +120,15 @@ typedef struct bc_persist {
 
 typedef struct bc_restart {
     bc_state_origin origin;
-    char path[1024];         /* "" without a state file */
-    char why[160];           /* what was wrong with a corrupt file */
-    bc_persist restored;     /* as read (all false unless RESTORED) */
-    bool need_standstill;    /* the start-up safe state waits for standstill */
-    bool need_dds_ma;        /* ... for a DDS MA (the configuration's is not taken) */
-    bool acknowledge_trip;   /* --acknowledge-trip: the restored trip, at standstill */
-    bool active;             /* start-up safe state: EB until both are met */
-    bool released;           /* it ended in this run */
-    uint64_t released_cycle; /* the cycle it ended in */
+    char path[1024];             /* "" without a state file */
+    char why[160];               /* what was wrong with a corrupt file */
+    bc_persist restored;         /* as read (all false unless RESTORED) */
+    bool need_standstill;        /* the start-up safe state waits for standstill */
+    bool need_dds_ma;            /* ... for a DDS MA (the configuration's is not taken) */
+    bool acknowledge_trip;       /* --acknowledge-trip: the restored trip, at standstill */
+    bool active;                 /* start-up safe state: EB until both are met */
+    bool released;               /* it ended in this run */
+    uint64_t released_cycle;     /* the cycle it ended in */
     int64_t standstill_since_ns; /* INT64_MIN: not at standstill */
     uint64_t ma_accepted_at_start;
     bc_persist last; /* last handed to the writer */
@@ -147,7 +147,7 @@ typedef struct bc_daemon {
     struct bc_clock log_clock;
     int64_t log_offset_ns;
     bool can_open;
-    bool can_ended; /* the log port delivered its last frame */
+    bool can_ended;       /* the log port delivered its last frame */
     const char *log_name; /* the replayed log, NULL live */
     bc_dbc *dbc;
     bc_bcframes frames;
@@ -170,7 +170,7 @@ typedef struct bc_daemon {
     bc_restart rs;
     bc_onboard_output last_out; /* of the last cycle (exit summary) */
     bool fatal;                 /* the loop stopped on an input error (exit 1) */
-    char stop_why[64]; /* why the loop ended (exit summary) */
+    char stop_why[64];          /* why the loop ended (exit summary) */
 } bc_daemon;
 
 /* loop clock time as the train's common time base (see epoch_offset_ns) */

@@ -230,8 +230,8 @@ static void print_summary(const bc_daemon *d)
         snprintf(final, sizeof final, "%s%s (safe reason %s)", bc_sup_status_name(o->status),
                  o->eb ? ", EB" : "", bc_safe_reason_name(o->safe_reason));
     fprintf(stderr,
-            "brakecurved: stopped (%s) after %" PRIu64 " cycles, %" PRIu64
-            " overruns (%" PRIu64 " deadlines missed), %s, rejected inputs: %s, final status: %s\n",
+            "brakecurved: stopped (%s) after %" PRIu64 " cycles, %" PRIu64 " overruns (%" PRIu64
+            " deadlines missed), %s, rejected inputs: %s, final status: %s\n",
             d->stop_why[0] ? d->stop_why : "start-up", d->ob->cycle, d->cycle_stats.overruns,
             d->cycle_stats.missed_deadlines, times, k ? rej : "none", final);
 }

@@ -217,9 +217,10 @@ int bc_restart_init(bc_daemon *d, const char *state_path, bool standstill_requir
     case BC_STATE_MISSING:
         r->need_standstill = true;
         r->need_dds_ma = dds_ma;
-        fprintf(stderr,
-                "brakecurved: state file %s missing: previous state unknown, EB until standstill%s\n",
-                r->path, dds_ma ? " and a DDS movement authority" : "");
+        fprintf(
+            stderr,
+            "brakecurved: state file %s missing: previous state unknown, EB until standstill%s\n",
+            r->path, dds_ma ? " and a DDS movement authority" : "");
         break;
     case BC_STATE_CORRUPT:
         /* the worst case: a trip was latched (it needs --acknowledge-trip) */
@@ -291,9 +292,9 @@ void bc_restart_cycle(bc_daemon *d, int64_t now_ns, const bc_onboard_inputs *in,
                 r->standstill_since_ns = now_ns;
         } else
             r->standstill_since_ns = INT64_MIN;
-        bool standstill = !r->need_standstill || (r->standstill_since_ns != INT64_MIN &&
-                                                  now_ns - r->standstill_since_ns >=
-                                                      STANDSTILL_CONFIRM_NS);
+        bool standstill =
+            !r->need_standstill || (r->standstill_since_ns != INT64_MIN &&
+                                    now_ns - r->standstill_since_ns >= STANDSTILL_CONFIRM_NS);
         bool ma = !r->need_dds_ma || ma_accepted > r->ma_accepted_at_start;
         if (standstill && ma) {
             r->active = false;

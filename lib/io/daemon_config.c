@@ -9,9 +9,8 @@
 
 #include "io/json_util.h"
 
-static const char *const top_keys[] = {"format", "train_id", "cycle_ms", "scenario",
-                                       "train",  "inputs",   "dds",      "realtime",
-                                       "restart"};
+static const char *const top_keys[] = {"format", "train_id", "cycle_ms", "scenario", "train",
+                                       "inputs", "dds",      "realtime", "restart"};
 static const char *const train_keys[] = {"file", "confidence_level_pct"};
 static const char *const input_keys[] = {"max_age_ms", "can", "dds"};
 static const char *const can_keys[] = {"port", "interface", "log", "dbc"};
