@@ -8,7 +8,8 @@
 #include <string.h>
 
 #include "daemon.h"
-#include "etcs/gamma_physics.h"
+#include "ddsio/dds.h"
+#include "gamma/gamma_physics.h"
 #include "io/scenario.h"
 #include "io/train_file.h"
 #include "platform/notify.h"
@@ -207,14 +208,12 @@ static void print_summary(const bc_daemon *d)
 {
     char rej[1024];
     size_t k = 0;
-    static const char *const kinds[BC_INPUT_KINDS] = {"speed_position", "brake_pipe", "train_data",
-                                                      "movement_authority", "can"};
     rej[0] = '\0';
     for (int i = 0; i < BC_INPUT_KINDS; i++)
         for (int r = 0; r < BC_REJECT_REASONS; r++)
             if (d->stats[i].rejected[r] && k < sizeof rej)
                 k += (size_t)snprintf(rej + k, sizeof rej - k, "%s%s %s %" PRIu64, k ? ", " : "",
-                                      kinds[i], bc_reject_reason_name((bc_reject_reason)r),
+                                      bc_dds_input_kind_name(i), bc_dds_reject_reason_name(r),
                                       d->stats[i].rejected[r]);
     bc_cycle_summary cs;
     bc_cycle_stats_summarize(&d->cycle_stats, &cs);
