@@ -29,3 +29,16 @@ finish() {
 dds_loopback() {
   export CYCLONEDDS_URI='<CycloneDDS><Domain><General><Interfaces><NetworkInterface name="lo"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><Tag>'"$1-$$"'</Tag><Peers><Peer address="127.0.0.1"/></Peers><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>20</MaxAutoParticipantIndex></Discovery></Domain></CycloneDDS>'
 }
+
+# scratch_dir: a scratch folder TMP and a list pids of background processes,
+# both cleaned up at exit (the processes killed, the folder removed).
+scratch_dir() {
+  TMP="$(mktemp -d)"
+  pids=()
+  trap 'for p in "${pids[@]}"; do kill "$p" 2> /dev/null; done; rm -rf "$TMP"' EXIT
+}
+
+# need_python3 WHY: skip the test (exit 77) without python3.
+need_python3() {
+  command -v python3 > /dev/null || { echo "SKIP: python3 is needed $1"; exit 77; }
+}

@@ -16,10 +16,9 @@ set -u
 D="$1"
 SRC="$(cd "$2" && pwd)"
 DEMO="$SRC/sim-feeds/demo"
-TMP="$(mktemp -d)"
-trap 'rm -rf "$TMP"' EXIT
 . "$SRC/tests/cli/lib.sh"
-command -v python3 > /dev/null || { echo "SKIP: python3 is needed to parse the records"; exit 77; }
+scratch_dir
+need_python3 "to parse the records"
 
 replay() { "$D" --config "$DEMO/demo.conf" --replay "$1" --as-fast-as-possible --no-dds "${@:2}"; }
 

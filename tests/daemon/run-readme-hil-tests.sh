@@ -16,9 +16,8 @@ BUILD="$(cd "$2" && pwd)"
 if [ -z "${BC_IN_NETNS:-}" ] && unshare -n true 2> /dev/null; then
   exec unshare -n env BC_IN_NETNS=1 bash -c 'ip link set lo up && exec bash "$0" "$@"' "$0" "$@"
 fi
-TMP="$(mktemp -d)"
-trap 'rm -rf "$TMP"' EXIT
 . "$SRC/tests/cli/lib.sh"
+scratch_dir
 [ -n "${BC_IN_NETNS:-}" ] && echo "# in a private network namespace" || echo "# unshare not permitted: on the shared loopback"
 
 awk '/<!-- readme_hil: begin -->/ { on = 1; next } /<!-- readme_hil: end -->/ { on = 0 } on && !/^```/' "$SRC/README.md" > "$TMP/hil.sh"

@@ -14,14 +14,8 @@ SRC="$(cd "$3" && pwd)"
 DOMAIN="$4"
 PUB="$5"
 DEMO="$SRC/sim-feeds/demo"
-TMP="$(mktemp -d)"
-pids=()
-cleanup() {
-  for p in "${pids[@]}"; do kill "$p" 2> /dev/null; done
-  rm -rf "$TMP"
-}
-trap cleanup EXIT
 . "$SRC/tests/cli/lib.sh"
+scratch_dir
 dds_loopback bc-restart-dds
 
 sed -e "s|\"demo-scenario.json\"|\"$DEMO/demo-scenario.json\"|" \
