@@ -245,7 +245,7 @@ void bc_publish_cycle(bc_daemon *d, int64_t now_ns, const bc_onboard_output *o)
         brakecurve_SupervisionLimits *l = &sl->u.limits;
         bc_dds_sample_init(dds, BC_DDS_SUPERVISION_LIMITS, l);
         l->cycle = o->cycle;
-        l->input_time_ns = bc_daemon_epoch_ns(d, d->in.speed_ns);
+        l->input_time_ns = d->in.have_speed ? bc_daemon_epoch_ns(d, d->in.speed_ns) : 0;
         l->output_time_ns = bc_daemon_epoch_ns(d, now_ns);
         l->curves_version = d->curves_version;
         l->monitoring = (brakecurve_Monitoring)o->monitoring;
