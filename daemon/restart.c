@@ -236,8 +236,7 @@ int bc_restart_init(bc_daemon *d, const char *state_path, bool standstill_requir
     if (r->restored.trip) {
         /* latched again: the onboard keeps it until standstill and the
          * acknowledgement; the condition counts as already held */
-        d->ob->tripped = true;
-        d->ob->trip_cond_prev = true;
+        bc_onboard_restore_trip(d->ob);
     }
     r->active = r->need_standstill || r->need_dds_ma;
     r->last = (bc_persist){r->restored.trip, r->active || r->restored.eb, r->restored.ma_from_dds};

@@ -11,6 +11,7 @@
 
 #include "bc_assert.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -585,6 +586,36 @@ static void train_trip_lasts_until_standstill_and_acknowledgement(void **state)
     free(ob);
 }
 
+/* A trip restored after a restart (bc_onboard_restore_trip) holds the EB
+ * with a movement authority whose trip condition does not hold (EOA 7000 m,
+ * the front at 6000 m), also at standstill, until standstill with the
+ * acknowledgement; then the cycle supervises normally. */
+static void restored_trip_lasts_until_standstill_and_acknowledgement(void **state)
+{
+    (void)state;
+    bc_scenario sc = read_case("lambda-pasinp-100");
+    sc.track.level = 2;
+    bc_onboard *ob = start(&sc);
+    assert_int_equal(bc_onboard_restore_trip(ob), 0);
+    assert_int_equal(bc_onboard_restore_trip(NULL), -EINVAL);
+    bc_onboard_output o;
+    bc_onboard_inputs in = at(0.0, 6000.0, 5.0);
+    in.trip_acknowledged = true; /* moving: ignored */
+    assert_int_equal(bc_onboard_cycle(ob, &in, &o), 0);
+    assert_true(o.trip && o.eb);
+    assert_int_equal(o.status, BC_SUP_INTERVENTION);
+    in = at(0.1, 6000.0, 0.0); /* standstill, no acknowledgement */
+    assert_int_equal(bc_onboard_cycle(ob, &in, &o), 0);
+    assert_true(o.trip && o.eb);
+    in = at(0.2, 6000.0, 0.0);
+    in.trip_acknowledged = true;
+    assert_int_equal(bc_onboard_cycle(ob, &in, &o), 0);
+    assert_false(o.trip);
+    assert_false(o.eb);
+    assert_int_equal(o.safe_reason, BC_SAFE_NONE);
+    free(ob);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -600,6 +631,7 @@ int main(void)
         cmocka_unit_test(feedback_cycles_allocate_nothing),
         cmocka_unit_test(train_trip_condition_by_level),
         cmocka_unit_test(train_trip_lasts_until_standstill_and_acknowledgement),
+        cmocka_unit_test(restored_trip_lasts_until_standstill_and_acknowledgement),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -552,3 +552,12 @@ int bc_onboard_sample_curves(const bc_onboard *ob, int i, double dv_mps, int n, 
     }
     return k;
 }
+
+int bc_onboard_restore_trip(bc_onboard *ob)
+{
+    if (!ob)
+        return -EINVAL;
+    ob->tripped = true;
+    ob->trip_cond_prev = true;
+    return 0;
+}

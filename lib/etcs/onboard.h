@@ -143,6 +143,13 @@ int bc_onboard_set_train(bc_onboard *ob, const bc_etcs_train *train);
  * valid position (safe reaction) keeps the status. */
 int bc_onboard_cycle(bc_onboard *ob, const bc_onboard_inputs *in, bc_onboard_output *ret);
 
+/* A train trip latched before a restart (the daemon's state file,
+ * docs/daemon.md "Restart on the safe side"): the trip status is set as if
+ * its condition had held in the previous cycle, so it lasts until
+ * standstill and acknowledgement, and the same condition does not trip
+ * again once acknowledged. Returns 0 or -EINVAL (NULL). */
+int bc_onboard_restore_trip(bc_onboard *ob);
+
 /* The curve of target i sampled at n speeds from 0 with step dv_mps: for
  * each speed the distance before the target's reference location of EBD,
  * EBI, SBD, SBI (SBI1 for an EOA, SBI2 otherwise), W, P, I (NaN where it
