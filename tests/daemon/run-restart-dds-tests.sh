@@ -5,7 +5,8 @@
 # (start_up) until a DDS MovementAuthority is accepted, then the train is
 # supervised against that MA. With ma_source "config" the configuration's MA
 # is the fresh one. The feed runs at 30 km/h (the demo's configuration
-# allows a start at speed).
+# allows a start at speed). A missing state file (previous state unknown)
+# with the train at standstill and no DDS MA: the EB stays commanded.
 # Usage: run-restart-dds-tests.sh BRAKECURVED BCURVE SOURCE_DIR DOMAIN PUB_INPUTS
 set -u
 D="$1"
@@ -26,15 +27,15 @@ expect_exit 0 "stop --trace KORAIL 30 km/h" "$BC" stop --train "$SRC/sim-feeds/t
   --v0-kmh 30 --brake emergency --trace "$TMP/k30.csv"
 state() { echo '{"format":"brakecurve-daemon-state/1","train_id":"demo","time_ns":0,"trip":false,"eb":false,"ma_source":"'"$1"'"}' > "$TMP/st"; }
 
-run() { # run RECORD [PUBLISH]: the daemon 100 cycles, the feed, and the MA after 2 s if asked
+run() { # run RECORD [PUBLISH [RUN]]: the daemon 100 cycles, the feed, and the MA after 2 s if asked
   "$D" --config "$TMP/dds.conf" --record "$1" --cycles 100 --state "$TMP/st" > "$TMP/d.out" 2> "$TMP/d.err" &
   local d_pid=$!
   pids+=($d_pid)
-  "$BC" feed "$TMP/k30.csv" --dds --train-id demo --domain "$DOMAIN" --cruise-s 30 --start-m 1850 > "$TMP/feed.out" 2> "$TMP/feed.err" &
+  "$BC" feed "${3:-$TMP/k30.csv}" --dds --train-id demo --domain "$DOMAIN" --cruise-s 30 --start-m 1850 > "$TMP/feed.out" 2> "$TMP/feed.err" &
   local feed_pid=$!
   pids+=($feed_pid)
   for _ in $(seq 600); do [ -s "$1" ] && break; sleep 0.1; done
-  if [ -n "${2:-}" ]; then
+  if [ "${2:-}" = publish ]; then
     sleep 2
     expect_exit 0 "dds_pub_inputs publishes an MA (EoA 2000 m)" "$PUB" --domain "$DOMAIN" --train-id demo --gap-s 0.5 ma-eoa-2000
   fi
@@ -64,4 +65,14 @@ state config
 run "$TMP/rec2.jsonl"
 grep -q "start: supervising" "$TMP/d.err" && ok "ma_source config: supervising at once" || bad "start line: $(grep '^brakecurved ' "$TMP/d.err")"
 grep -q '"safe_reason":"start_up"' "$TMP/rec2.jsonl" && bad "start_up with the configuration's MA" || ok "no start-up EB"
+
+# --- no state file yet, at standstill, no DDS MA: the safe state holds
+{ head -n 3 "$TMP/k30.csv"; awk 'BEGIN { for (i = 0; i <= 300; i++) printf "%.2f,0,0,0,4.5,0,1,1,1,0\n", i / 10 }'; } > "$TMP/still.csv"
+rm -f "$TMP/st"
+run "$TMP/rec3.jsonl" no "$TMP/still.csv"
+grep -q "state file $TMP/st missing: previous state unknown, EB until standstill and a DDS movement authority" "$TMP/d.err" && ok "missing state file named" || bad "stderr: $(cat "$TMP/d.err")"
+n_still=$(grep '"topic":"SupervisionLimits"' "$TMP/rec3.jsonl" | grep -c '"v_est_mps":0,')
+[ "$n_still" -ge 50 ] && ok "$n_still cycles at standstill" || bad "only $n_still cycles at standstill: $(cat "$TMP/feed.err")"
+grep '"topic":"SupervisionLimits"' "$TMP/rec3.jsonl" | grep -q '"eb":false' && bad "EB released without an MA" || ok "EB every cycle: standstill without an MA stays in the safe state"
+grep '"topic":"SupervisionLimits"' "$TMP/rec3.jsonl" | grep '"v_est_mps":0,' | grep -q '"safe_reason":"start_up"' && ok "safe reason start_up at standstill" || bad "no start_up at standstill"
 finish
