@@ -123,9 +123,16 @@ add_test(NAME daemon_defects COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run
 set_tests_properties(daemon_defects PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77)
 # Soak: 2 minutes in real time on the looped demo with DDS out (domain 71):
 # no overrun, memory and descriptors flat (the 1-hour figures: docs/daemon.md).
-add_test(NAME daemon_soak COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/soak.sh
-  $<TARGET_FILE:brakecurved> ${PROJECT_SOURCE_DIR} 120 71)
-set_tests_properties(daemon_soak PROPERTIES TIMEOUT 240)
+# Release builds only: ASan's quarantine grows the memory by design.
+if(BC_SANITIZE)
+  add_test(NAME daemon_soak COMMAND ${CMAKE_COMMAND} -E echo
+    "SKIP: the soak measures memory growth, which the sanitizers' quarantine makes meaningless")
+  set_tests_properties(daemon_soak PROPERTIES SKIP_REGULAR_EXPRESSION "SKIP:")
+else()
+  add_test(NAME daemon_soak COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/soak.sh
+    $<TARGET_FILE:brakecurved> ${PROJECT_SOURCE_DIR} 120 71)
+  set_tests_properties(daemon_soak PROPERTIES TIMEOUT 240)
+endif()
 # The README's HIL commands exactly as written (DDS domain 0 over
 # sim-feeds/dds/cyclonedds-loopback.xml, in a private network namespace
 # when unshare is permitted).
