@@ -435,6 +435,27 @@ static void file_reader_skips_overlong_lines_and_keeps_line_numbers(void **state
     fclose(fp);
 }
 
+/* A line without end (/dev/zero, a binary file) is read in pieces of
+ * BC_CANDUMP_LINE_CUT bytes, each rejected, so the reader returns and the
+ * input advances: 2.5 pieces of NUL bytes are 3 rejected "lines". */
+static void endless_line_is_cut_into_rejected_pieces(void **state)
+{
+    (void)state;
+    FILE *fp = tmpfile();
+    assert_non_null(fp);
+    for (size_t i = 0; i < BC_CANDUMP_LINE_CUT * 5 / 2; i++)
+        fputc('\0', fp);
+    rewind(fp);
+    bc_candump_reader r;
+    bc_can_frame f;
+    bc_candump_reader_init_file(&r, fp, "zero");
+    for (int i = 0; i < 3; i++)
+        assert_int_equal(bc_candump_reader_next(&r, &f), -EINVAL);
+    assert_int_equal(bc_candump_reader_next(&r, &f), 0);
+    assert_int_equal(r.n_rejected, 3);
+    fclose(fp);
+}
+
 static void shipped_seed_logs_parse_without_rejects(void **state)
 {
     (void)state;
@@ -466,6 +487,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(classic_11bit_line_gives_id_data_and_exact_microseconds),
+        cmocka_unit_test(endless_line_is_cut_into_rejected_pieces),
         cmocka_unit_test(extended_29bit_line_sets_eff_flag),
         cmocka_unit_test(fd_line_reads_flags_nibble_then_data),
         cmocka_unit_test(fd_accepts_only_can_fd_lengths),

@@ -498,6 +498,39 @@ static void log_counts_time_going_backwards(void **state)
     bc_canport_close(&p);
 }
 
+/* A log whose first BC_CANPORT_LOG_PROBE_LINES lines are all rejected is
+ * not a candump log: -EBADMSG naming the line, then the end (-ENODATA);
+ * one line fewer and a frame after it is delivered (rejects counted). */
+static void log_of_nothing_but_rejected_lines_is_not_a_candump_log(void **state)
+{
+    (void)state;
+    static char log[64 * BC_CANPORT_LOG_PROBE_LINES];
+    size_t n = 0;
+    for (int i = 0; i < BC_CANPORT_LOG_PROBE_LINES; i++)
+        n += (size_t)snprintf(log + n, sizeof log - n, "not a frame %d\n", i);
+    struct bc_clock clk;
+    bc_clock_init_simulated(&clk, 0, 0);
+    struct bc_canport p;
+    assert_int_equal(bc_canport_open_log_mem(&p, log, n, "g.log", NULL, &clk), 0);
+    bc_can_frame f;
+    int64_t rx;
+    assert_int_equal(bc_canport_read(&p, 0, &f, &rx), -EBADMSG);
+    assert_non_null(strstr(bc_canport_last_error(&p), "g.log:32:"));
+    assert_int_equal(bc_canport_status(&p), BC_CANPORT_END);
+    assert_int_equal(bc_canport_read(&p, 0, &f, &rx), -ENODATA);
+    bc_canport_close(&p);
+    /* 31 rejected lines, then a frame */
+    size_t cut = 0;
+    for (int i = 0; i < BC_CANPORT_LOG_PROBE_LINES - 1; i++)
+        cut = (size_t)(strchr(log + cut, '\n') - log) + 1;
+    n = cut + (size_t)snprintf(log + cut, sizeof log - cut, "(1.000000) can0 001#\n");
+    assert_int_equal(bc_canport_open_log_mem(&p, log, n, "g.log", NULL, &clk), 0);
+    assert_int_equal(bc_canport_read(&p, -1, &f, &rx), 1);
+    assert_int_equal(f.can_id, 1);
+    assert_int_equal(bc_canport_counters(&p)->rx_log_rejected, BC_CANPORT_LOG_PROBE_LINES - 1);
+    bc_canport_close(&p);
+}
+
 static void log_port_reads_a_file_and_cannot_write(void **state)
 {
     (void)state;
@@ -624,6 +657,7 @@ int main(int argc, char **argv)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(pair_round_trip_classic_and_fd_with_writer_stamps),
+        cmocka_unit_test(log_of_nothing_but_rejected_lines_is_not_a_candump_log),
         cmocka_unit_test(pair_refuses_frames_no_controller_can_send),
         cmocka_unit_test(pair_read_waits_for_its_timeout),
         cmocka_unit_test(pair_reports_the_end_when_the_other_side_closes),
