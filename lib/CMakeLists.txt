@@ -53,6 +53,7 @@ target_link_libraries(bc_etcs PUBLIC bc_physics m)
 add_library(bc_gamma STATIC
   gamma/gamma_physics.c
   gamma/gamma_draws.c
+  gamma/train_model.c
 )
 target_include_directories(bc_gamma PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bc_gamma PUBLIC bc_etcs bc_physics bc_stats m)
@@ -73,10 +74,14 @@ add_library(bc_io STATIC
   io/json_util.c
   io/slurp.c
   io/train_file.c
+  io/train_file_write.c
   io/scenario.c
+  io/scenario_train.c
   io/daemon_config.c
   io/measured_csv.c
+  io/measured_csv_write.c
   io/summary_csv.c
+  io/timeline.c
   io/candump.c
   io/dbc.c
   io/dbc_codec.c
@@ -93,7 +98,10 @@ add_library(bc_platform STATIC
   platform/clock.c
   platform/canport.c
   platform/canport_socketcan.c
+  platform/canport_log.c
+  platform/canport_pair.c
   platform/notify.c
+  platform/rt.c
 )
 target_include_directories(bc_platform PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bc_platform PUBLIC bc_io)
