@@ -90,12 +90,17 @@ nh=$(wc -l < "$TMP/windows")
 med=$(cut -d' ' -f1 "$TMP/windows" | sort -n | awk '{ v[NR] = $1 } END { print v[int((NR + 1) / 2)] }')
 p99=$(cut -d' ' -f2 "$TMP/windows" | sort -n | tail -n 1)
 echo "soak: duration ${DUR} s, warm-up ${WARM} s, cycles ${cycles:-?}, overruns ${overruns:-?}"
+echo "soak: $summary"
 echo "soak: cycle time median ${med} us, p99 ${p99} us (largest of ${nh} Health windows), max ${maxus:-?} us"
 echo "soak: RSS ${rss0} kB at ${WARM} s, ${rss1} kB at $((DUR - 2)) s; descriptors ${fd0} -> ${fd1}"
+missed=$(echo "$summary" | sed -n 's/.* overruns (\([0-9]*\) deadlines missed).*/\1/p')
+# every 100 ms deadline of the run is either a cycle or a deadline missed
 want=$((DUR * 10 - 20))
-[ "${cycles:-0}" -ge "$want" ] && ok "$cycles cycles (at least $want at 100 ms)" || bad "only ${cycles:-?} cycles in $DUR s"
+[ $((${cycles:-0} + ${missed:-0})) -ge "$want" ] && ok "$cycles cycles + ${missed:-?} deadlines missed (at least $want at 100 ms)" || bad "only ${cycles:-?} cycles and ${missed:-?} deadlines missed in $DUR s"
 [ "${overruns:-x}" = 0 ] && ok "no overrun" || bad "overruns: ${overruns:-?} ($summary)"
 [ "$((rss1 - rss0))" -le "$SLACK" ] && ok "memory flat: ${rss0} -> ${rss1} kB (at most +$SLACK kB)" || bad "memory grew: ${rss0} -> ${rss1} kB"
 [ "$fd1" -eq "$fd0" ] && ok "descriptors flat: $fd0" || bad "descriptors: $fd0 -> $fd1"
-[ "${nh:-0}" -ge $((DUR - 10)) ] && ok "$nh Health lines with cycle times" || bad "Health lines with cycle times: ${nh:-0}"
+# Health every 1 s of loop time, 1.1 s when a wake-up's jitter makes the
+# tenth cycle end short of the second: at least 9 in 10 seconds
+[ "${nh:-0}" -ge $((DUR * 9 / 10)) ] && ok "$nh Health lines with cycle times" || bad "Health lines with cycle times: ${nh:-0}"
 finish
