@@ -12,6 +12,7 @@
 
 #include "daemon.h"
 #include "platform/notify.h"
+#include "stats/sort.h"
 
 static volatile sig_atomic_t stop_requested;
 
@@ -53,7 +54,7 @@ void bc_cycle_stats_summarize(const bc_cycle_stats *s, bc_cycle_summary *ret)
     uint32_t n = s->n < BC_STATS_WINDOW ? s->n : BC_STATS_WINDOW;
     memset(ret, 0, sizeof *ret);
     memcpy(sorted, s->us, n * sizeof *sorted);
-    qsort(sorted, n, sizeof *sorted, cmp_u32);
+    bc_sort(sorted, n, sizeof *sorted, cmp_u32); /* qsort mallocs for 256 and more */
     ret->n = n;
     if (n) {
         ret->min_us = sorted[0];
@@ -97,6 +98,7 @@ int bc_daemon_run(bc_daemon *d)
     bool ready_sent = false;
     uint64_t cycles = 0;
     snprintf(d->stop_why, sizeof d->stop_why, "SIGINT/SIGTERM");
+    int64_t last_now = t0;
     for (;;) {
         if (stop_requested)
             break;
@@ -104,6 +106,7 @@ int bc_daemon_run(bc_daemon *d)
             return 1;
         int64_t now = bc_clock_now_ns(&d->clock);
         int64_t start_real = now;
+        last_now = now;
         if (d->replay)
             bc_clock_sim_set_ns(&d->log_clock, next - t0);
         bc_daemon_poll_can(d);
@@ -120,7 +123,7 @@ int bc_daemon_run(bc_daemon *d)
         epoch_init(d, t0, period_ns);
         bc_daemon_poll_dds(d, now);
         bc_onboard_inputs in;
-        bc_daemon_cycle_inputs(d, now, &in);
+        bc_latch_cycle_inputs(&d->latch, now, &in);
         bc_restart_inputs(d, &in);
         bc_onboard_output out;
         bc_onboard_cycle(d->ob, &in, &out);
@@ -180,6 +183,10 @@ int bc_daemon_run(bc_daemon *d)
             next += (late / period_ns + 1) * period_ns;
         }
     }
+    /* the record closes with the counts of every input handed in (the
+     * periodic Health may be up to a second older) */
+    if (d->record && cycles > 0 && last_health != last_now)
+        bc_record_health(d->record, d, last_now);
     bc_notify_stopping();
     return 0;
 }

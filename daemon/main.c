@@ -208,10 +208,10 @@ static void print_summary(const bc_daemon *d)
     rej[0] = '\0';
     for (int i = 0; i < BC_INPUT_KINDS; i++)
         for (int r = 0; r < BC_REJECT_REASONS; r++)
-            if (d->stats[i].rejected[r] && k < sizeof rej)
+            if (d->latch.stats[i].rejected[r] && k < sizeof rej)
                 k += (size_t)snprintf(rej + k, sizeof rej - k, "%s%s %s %" PRIu64, k ? ", " : "",
                                       bc_dds_input_kind_name(i), bc_dds_reject_reason_name(r),
-                                      d->stats[i].rejected[r]);
+                                      d->latch.stats[i].rejected[r]);
     bc_cycle_summary cs;
     bc_cycle_stats_summarize(&d->cycle_stats, &cs);
     char times[128] = "cycle times not measured (as fast as possible)";
@@ -296,8 +296,16 @@ int main(int argc, char **argv)
                                  : sc.nv.m_nvebcl_pct;
     d.as_fast_as_possible = a.fast;
     d.max_cycles = a.cycles;
-    for (int k = 0; k < BC_INPUT_KINDS; k++)
-        d.stats[k].last_ns = INT64_MIN;
+    bc_latch_config lc;
+    bc_latch_config_default(&lc);
+    lc.max_age_s = d.cfg.max_input_age_s;
+    lc.max_clock_diff_s = d.cfg.max_clock_diff_s;
+    lc.seq_window = d.cfg.sequence_window;
+    lc.dds_seq_window = d.cfg.dds_sequence_window;
+    lc.resync_frames = d.cfg.resync_frames;
+    lc.tolerance_m = d.cfg.odometry_tolerance_m;
+    lc.max_accel_mps2 = d.cfg.odometry_max_accel_mps2;
+    bc_latch_init(&d.latch, &lc);
     if (a.fast)
         bc_clock_init_simulated(&d.clock, 0, 0);
     else

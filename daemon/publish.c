@@ -20,28 +20,13 @@
 
 #include "daemon.h"
 #include "ddsio/dds.h"
+#include "ddsio/dds_security.h"
+#include "stats/sort.h"
 
 #define BC_PUBLISH_RING 16
 
-/* Health copies the daemon's counters by index: its enums are the IDL's
- * value for value (the names are lib/ddsio's). */
-#define BC_SAME(a, b) _Static_assert((int)(a) == (int)(b), #a " == " #b)
-BC_SAME(BC_INPUT_SPEED_POSITION, brakecurve_INPUT_SPEED_POSITION);
-BC_SAME(BC_INPUT_BRAKE_PIPE, brakecurve_INPUT_BRAKE_PIPE);
-BC_SAME(BC_INPUT_TRAIN_DATA, brakecurve_INPUT_TRAIN_DATA);
-BC_SAME(BC_INPUT_MOVEMENT_AUTHORITY, brakecurve_INPUT_MOVEMENT_AUTHORITY);
-BC_SAME(BC_INPUT_CAN, brakecurve_INPUT_CAN);
-BC_SAME(BC_INPUT_KINDS, brakecurve_INPUT_KIND_COUNT);
-BC_SAME(BC_REJECT_STALE, brakecurve_REJECT_STALE);
-BC_SAME(BC_REJECT_OUT_OF_RANGE, brakecurve_REJECT_OUT_OF_RANGE);
-BC_SAME(BC_REJECT_NAN, brakecurve_REJECT_NAN);
-BC_SAME(BC_REJECT_CRC, brakecurve_REJECT_CRC);
-BC_SAME(BC_REJECT_COUNTER, brakecurve_REJECT_COUNTER);
-BC_SAME(BC_REJECT_CAN_ERROR, brakecurve_REJECT_CAN_ERROR);
-BC_SAME(BC_REJECT_BUS_OFF, brakecurve_REJECT_BUS_OFF);
-BC_SAME(BC_REJECT_PUBLISHER_GONE, brakecurve_REJECT_PUBLISHER_GONE);
-BC_SAME(BC_REJECT_PARSE, brakecurve_REJECT_PARSE);
-BC_SAME(BC_REJECT_REASONS, brakecurve_REJECT_REASON_COUNT);
+/* Health copies the latch's counters by index: its enums are the IDL's
+ * value for value (checked in lib/ddsio/dds.c). */
 
 typedef struct slot {
     bc_dds_topic topic; /* BC_DDS_TOPICS: stop the writer */
@@ -107,8 +92,36 @@ unsigned long bc_publish_failed(void)
     return atomic_load(&publish_failed);
 }
 
+/* dds.security of the configuration as the DDS module's documents, checked
+ * with a message naming the key and the file. Returns 0 or -1. */
+static int security_of(const bc_daemon_dds_security *cs, bc_dds_security *ret, char *err,
+                       size_t errlen)
+{
+    const char *const docs[BC_DDS_SEC_DOCUMENTS] = {
+        [BC_DDS_SEC_IDENTITY_CA] = cs->identity_ca,
+        [BC_DDS_SEC_IDENTITY_CERT] = cs->identity_certificate,
+        [BC_DDS_SEC_PRIVATE_KEY] = cs->private_key,
+        [BC_DDS_SEC_PERMISSIONS_CA] = cs->permissions_ca,
+        [BC_DDS_SEC_GOVERNANCE] = cs->governance,
+        [BC_DDS_SEC_PERMISSIONS] = cs->permissions,
+    };
+    _Static_assert(BC_DDS_SECURITY_PATH_MAX == BC_DAEMON_PATH_MAX, "same path sizes");
+    memset(ret, 0, sizeof *ret);
+    for (int i = 0; i < BC_DDS_SEC_DOCUMENTS; i++)
+        memcpy(ret->path[i], docs[i], BC_DAEMON_PATH_MAX);
+    memcpy(ret->plugin_dir, cs->plugin_dir, BC_DAEMON_PATH_MAX);
+    char why[BC_DAEMON_PATH_MAX + 200];
+    if (bc_dds_security_check(ret, why, sizeof why) == 0)
+        return 0;
+    snprintf(err, errlen, "%s; DDS Security is configured: not starting", why);
+    return -1;
+}
+
 int bc_publish_open(bc_daemon *d, char *err, size_t errlen)
 {
+    static bc_dds_security sec;
+    if (d->cfg.dds_security.enabled && security_of(&d->cfg.dds_security, &sec, err, errlen) < 0)
+        return -1;
     bc_dds *dds = calloc(1, sizeof *dds);
     if (!dds) {
         snprintf(err, errlen, "out of memory");
@@ -121,7 +134,18 @@ int bc_publish_open(bc_daemon *d, char *err, size_t errlen)
     /* inputs.dds: the odometry, brake pipe, train data and MA of this train
      * (docs/daemon.md) */
     c.readers = d->cfg.dds_inputs ? BC_DDS_INPUTS : 0;
+    c.security = d->cfg.dds_security.enabled ? &sec : NULL;
     int rc = bc_dds_open(dds, &c);
+    if (rc == -EACCES) {
+        snprintf(err, errlen,
+                 "DDS Security: Cyclone DDS refused the participant of domain %d (its message "
+                 "above names the document: a signature not by the permissions CA, a "
+                 "certificate not by the identity CA, a subject without a grant, a validity, "
+                 "a domain or a topic the documents do not allow); not starting",
+                 d->cfg.dds_domain);
+        free(dds);
+        return -1;
+    }
     if (rc < 0) {
         snprintf(err, errlen,
                  "DDS domain %d: cannot create the participant (%d); check "
@@ -167,6 +191,13 @@ void bc_publish_close(bc_daemon *d)
         sem_destroy(&ring_items);
         sem_destroy(&ring_space);
     }
+    unsigned long foreign = 0;
+    for (int t = 0; t < BC_DDS_TOPICS; t++)
+        foreign += bc_dds_foreign_dropped(d->dds, (bc_dds_topic)t);
+    if (foreign > 0)
+        fprintf(stderr,
+                "brakecurved: DDS: %lu samples of other trains dropped by the train-id filter\n",
+                foreign);
     bc_dds_close(d->dds);
     free(d->dds);
     d->dds = NULL;
@@ -224,11 +255,13 @@ static void publish_health(bc_daemon *d, bc_dds *dds, int64_t now_ns)
     h->cycle_time_p99_us = cs.p99_us;
     h->cycle_time_max_us = cs.max_us;
     for (int k = 0; k < BC_INPUT_KINDS && k < brakecurve_INPUT_KIND_COUNT; k++) {
-        const bc_input_stats *s = &d->stats[k];
+        const bc_input_stats *s = &d->latch.stats[k];
         h->inputs[k].age_ns = s->accepted ? now_ns - s->last_ns : -1;
         h->inputs[k].accepted = s->accepted;
         for (int r = 0; r < BC_REJECT_REASONS && r < brakecurve_REJECT_REASON_COUNT; r++)
             h->inputs[k].rejected[r] = s->rejected[r];
+        h->inputs[k].lost = s->lost;
+        h->inputs[k].superseded = s->superseded;
     }
     slot_commit(sl, BC_DDS_HEALTH);
 }
@@ -245,7 +278,7 @@ void bc_publish_cycle(bc_daemon *d, int64_t now_ns, const bc_onboard_output *o)
         brakecurve_SupervisionLimits *l = &sl->u.limits;
         bc_dds_sample_init(dds, BC_DDS_SUPERVISION_LIMITS, l);
         l->cycle = o->cycle;
-        l->input_time_ns = d->in.have_speed ? bc_daemon_epoch_ns(d, d->in.speed_ns) : 0;
+        l->input_time_ns = d->latch.have_speed ? bc_daemon_epoch_ns(d, d->latch.speed_ns) : 0;
         l->output_time_ns = bc_daemon_epoch_ns(d, now_ns);
         l->curves_version = d->curves_version;
         l->monitoring = (brakecurve_Monitoring)o->monitoring;
@@ -255,7 +288,7 @@ void bc_publish_cycle(bc_daemon *d, int64_t now_ns, const bc_onboard_output *o)
         l->tco = o->tco;
         l->sb = o->sb;
         l->eb = o->eb;
-        l->v_est_mps = d->in.have_speed ? d->in.v_mps : NAN;
+        l->v_est_mps = d->latch.have_speed ? d->latch.v_mps : NAN;
         l->v_mrsp_mps = o->v_mrsp_mps;
         l->v_permitted_mps = o->v_permitted_mps;
         l->v_warning_mps = o->v_warning_mps;

@@ -282,7 +282,7 @@ void bc_restart_cycle(bc_daemon *d, int64_t now_ns, const bc_onboard_inputs *in,
                       bc_onboard_output *out)
 {
     bc_restart *r = &d->rs;
-    const uint64_t ma_accepted = d->stats[BC_INPUT_MOVEMENT_AUTHORITY].accepted;
+    const uint64_t ma_accepted = d->latch.stats[BC_INPUT_MOVEMENT_AUTHORITY].accepted;
     if (r->active) {
         bool odometry_ok = in->have_odometry && out->safe_reason != BC_SAFE_SPEED_UNKNOWN &&
                            out->safe_reason != BC_SAFE_INPUT_INVALID;

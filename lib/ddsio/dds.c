@@ -7,6 +7,8 @@
 
 #include <dds/ddsrt/time.h>
 
+#include "ddsio/dds_security.h"
+#include "etcs/latch.h"
 #include "etcs/model.h"
 #include "etcs/onboard.h"
 #include "etcs/supervise.h"
@@ -27,6 +29,7 @@ BC_SAME(brakecurve_SAFE_SPEED_UNKNOWN, BC_SAFE_SPEED_UNKNOWN);
 BC_SAME(brakecurve_SAFE_INPUT_INVALID, BC_SAFE_INPUT_INVALID);
 BC_SAME(brakecurve_SAFE_CURVES_FAILED, BC_SAFE_CURVES_FAILED);
 BC_SAME(brakecurve_SAFE_NO_AUTHORITY, BC_SAFE_NO_AUTHORITY);
+BC_SAME(brakecurve_SAFE_ODOMETRY_IMPLAUSIBLE, BC_SAFE_ODOMETRY_IMPLAUSIBLE);
 BC_SAME(brakecurve_SAFE_START_UP, BC_SAFE_START_UP);
 BC_SAME(brakecurve_SAFE_START_UP + 1, BC_SAFE_REASONS);
 BC_SAME(brakecurve_TARGET_EOA_SVL, BC_TARGET_EOA_SVL);
@@ -42,7 +45,29 @@ BC_SAME(brakecurve_BRAKE_POSITION_FREIGHT_G, BC_BRAKE_POSITION_FREIGHT_G);
 BC_SAME(brakecurve_PROFILE_MAX, BC_ETCS_MAX_PROFILE);
 BC_SAME(brakecurve_CURVES_MAX_TARGETS, BC_SUP_MAX_TARGETS);
 BC_SAME(brakecurve_INPUT_CAN + 1, brakecurve_INPUT_KIND_COUNT);
-BC_SAME(brakecurve_REJECT_PARSE + 1, brakecurve_REJECT_REASON_COUNT);
+BC_SAME(brakecurve_REJECT_ENUM + 1, brakecurve_REJECT_REASON_COUNT);
+/* Health indexes by the input latch's kinds and reasons (etcs/latch.h). */
+BC_SAME(brakecurve_INPUT_SPEED_POSITION, BC_INPUT_SPEED_POSITION);
+BC_SAME(brakecurve_INPUT_BRAKE_PIPE, BC_INPUT_BRAKE_PIPE);
+BC_SAME(brakecurve_INPUT_TRAIN_DATA, BC_INPUT_TRAIN_DATA);
+BC_SAME(brakecurve_INPUT_MOVEMENT_AUTHORITY, BC_INPUT_MOVEMENT_AUTHORITY);
+BC_SAME(brakecurve_INPUT_CAN, BC_INPUT_CAN);
+BC_SAME(brakecurve_INPUT_KIND_COUNT, BC_INPUT_KINDS);
+BC_SAME(brakecurve_REJECT_STALE, BC_REJECT_STALE);
+BC_SAME(brakecurve_REJECT_OUT_OF_RANGE, BC_REJECT_OUT_OF_RANGE);
+BC_SAME(brakecurve_REJECT_NAN, BC_REJECT_NAN);
+BC_SAME(brakecurve_REJECT_CRC, BC_REJECT_CRC);
+BC_SAME(brakecurve_REJECT_COUNTER, BC_REJECT_COUNTER);
+BC_SAME(brakecurve_REJECT_CAN_ERROR, BC_REJECT_CAN_ERROR);
+BC_SAME(brakecurve_REJECT_BUS_OFF, BC_REJECT_BUS_OFF);
+BC_SAME(brakecurve_REJECT_PUBLISHER_GONE, BC_REJECT_PUBLISHER_GONE);
+BC_SAME(brakecurve_REJECT_PARSE, BC_REJECT_PARSE);
+BC_SAME(brakecurve_REJECT_DELAYED, BC_REJECT_DELAYED);
+BC_SAME(brakecurve_REJECT_CLOCK, BC_REJECT_CLOCK);
+BC_SAME(brakecurve_REJECT_IMPLAUSIBLE, BC_REJECT_IMPLAUSIBLE);
+BC_SAME(brakecurve_REJECT_ENUM, BC_REJECT_ENUM);
+BC_SAME(brakecurve_REJECT_REASON_COUNT, BC_REJECT_REASONS);
+BC_SAME(brakecurve_MA_MAX_TARGETS, BC_INPUT_MA_MAX_TARGETS);
 /* 31 characters and the NUL: BC_TRAIN_ID_MAX of the daemon configuration. */
 BC_SAME(sizeof(brakecurve_TrainId), 32);
 _Static_assert(BC_ONBOARD_MAX_MRSP_TARGETS + 1 <= brakecurve_CURVES_MAX_TARGETS,
@@ -107,6 +132,8 @@ static int errno_of(dds_return_t rc)
         return -ETIMEDOUT;
     case DDS_RETCODE_ALREADY_DELETED:
         return -EBADF;
+    case DDS_RETCODE_NOT_ALLOWED_BY_SECURITY:
+        return -EACCES;
     default:
         return -EIO;
     }
@@ -138,32 +165,16 @@ const char *bc_dds_topic_name(bc_dds_topic t)
     return topic_ok(t) ? topics[t].name : "?";
 }
 
-static const char *const input_kind_names[] = {
-    [brakecurve_INPUT_SPEED_POSITION] = "speed_position",
-    [brakecurve_INPUT_BRAKE_PIPE] = "brake_pipe",
-    [brakecurve_INPUT_TRAIN_DATA] = "train_data",
-    [brakecurve_INPUT_MOVEMENT_AUTHORITY] = "movement_authority",
-    [brakecurve_INPUT_CAN] = "can",
-};
-BC_SAME(sizeof input_kind_names / sizeof input_kind_names[0], brakecurve_INPUT_KIND_COUNT);
-
-static const char *const reject_reason_names[] = {
-    [brakecurve_REJECT_STALE] = "stale",     [brakecurve_REJECT_OUT_OF_RANGE] = "out_of_range",
-    [brakecurve_REJECT_NAN] = "nan",         [brakecurve_REJECT_CRC] = "crc",
-    [brakecurve_REJECT_COUNTER] = "counter", [brakecurve_REJECT_CAN_ERROR] = "can_error",
-    [brakecurve_REJECT_BUS_OFF] = "bus_off", [brakecurve_REJECT_PUBLISHER_GONE] = "publisher_gone",
-    [brakecurve_REJECT_PARSE] = "parse",
-};
-BC_SAME(sizeof reject_reason_names / sizeof reject_reason_names[0], brakecurve_REJECT_REASON_COUNT);
-
+/* The names are the input latch's (etcs/latch.h), whose enums are the
+ * IDL's value for value (the asserts above). */
 const char *bc_dds_input_kind_name(int k)
 {
-    return (k >= 0 && k < brakecurve_INPUT_KIND_COUNT) ? input_kind_names[k] : "?";
+    return bc_input_kind_name((bc_input_kind)k);
 }
 
 const char *bc_dds_reject_reason_name(int r)
 {
-    return (r >= 0 && r < brakecurve_REJECT_REASON_COUNT) ? reject_reason_names[r] : "?";
+    return bc_reject_reason_name((bc_reject_reason)r);
 }
 
 size_t bc_dds_sample_size(bc_dds_topic t)
@@ -211,6 +222,12 @@ static dds_qos_t *topic_qos(const bc_dds_config *cfg, bc_dds_topic t, bool write
         return NULL;
     int32_t depth = writer ? 1 : (int32_t)cfg->reader_depth;
     dds_qset_history(q, DDS_HISTORY_KEEP_LAST, depth);
+    if (!writer) {
+        /* bounded whatever arrives (dds.h, "Resource limits") */
+        int32_t inst = cfg->train_id && cfg->train_id[0] ? BC_DDS_READER_MAX_INSTANCES
+                                                         : BC_DDS_MONITOR_MAX_INSTANCES;
+        dds_qset_resource_limits(q, inst * depth, inst, depth);
+    }
     switch (t) {
     case BC_DDS_SPEED_POSITION:
     case BC_DDS_BRAKE_PIPE:
@@ -269,8 +286,36 @@ static int check_config(const bc_dds_config *cfg)
     return 0;
 }
 
+/* The content filter of a reader with a train id: Cyclone calls it for
+ * every arriving sample (data or key only) before the sample takes room in
+ * the reader; train_id is every type's first member. */
+static bool train_filter(const void *sample, void *arg)
+{
+    bc_dds_filter *f = arg;
+    if (strncmp(sample, f->train_id, BC_DDS_TRAIN_ID_SIZE) == 0)
+        return true;
+    atomic_fetch_add_explicit(&f->dropped, 1, memory_order_relaxed);
+    return false;
+}
+
+unsigned long bc_dds_foreign_dropped(const bc_dds *dds, bc_dds_topic t)
+{
+    if (dds == NULL || !topic_ok(t))
+        return 0;
+    return atomic_load_explicit(&dds->filter[t].dropped, memory_order_relaxed);
+}
+
 static int create_reader(bc_dds *dds, const bc_dds_config *cfg, bc_dds_topic t)
 {
+    if (dds->train_id[0] != '\0') {
+        /* set before the reader exists (Cyclone: filters are not thread-safe
+         * against a running reader) */
+        dds->filter[t].train_id = dds->train_id;
+        dds_return_t fr =
+            dds_set_topic_filter_and_arg(dds->topic[t], train_filter, &dds->filter[t]);
+        if (fr < 0)
+            return errno_of(fr);
+    }
     dds_qos_t *q = topic_qos(cfg, t, false);
     if (q == NULL)
         return -ENOMEM;
@@ -305,10 +350,30 @@ int bc_dds_open(bc_dds *ret, const bc_dds_config *cfg)
     if (cfg->train_id)
         memcpy(ret->train_id, cfg->train_id, strlen(cfg->train_id) + 1);
 
-    dds_entity_t pp = dds_create_participant((dds_domainid_t)cfg->domain_id, NULL, NULL);
-    if (pp < 0)
-        return errno_of(pp);
+    dds_qos_t *pq = NULL;
+    if (cfg->security) {
+        rc = bc_dds_security_check(cfg->security, NULL, 0);
+        if (rc < 0)
+            return rc;
+        pq = dds_create_qos();
+        if (pq == NULL)
+            return -ENOMEM;
+        rc = bc_dds_security_qos(cfg->security, pq);
+        if (rc < 0) {
+            dds_delete_qos(pq);
+            return rc;
+        }
+    }
+    dds_entity_t pp = dds_create_participant((dds_domainid_t)cfg->domain_id, pq, NULL);
+    if (pq)
+        dds_delete_qos(pq);
+    if (pp < 0) {
+        /* the plugins refused a document (Cyclone logs which and why):
+         * Cyclone 0.10 says only "error" */
+        return cfg->security && pp == DDS_RETCODE_ERROR ? -EACCES : errno_of(pp);
+    }
     ret->participant = pp;
+    ret->secured = cfg->security != NULL;
     if (cfg->readers != 0) {
         ret->waitset = dds_create_waitset(pp);
         if (ret->waitset < 0) {

@@ -27,12 +27,14 @@
  * commanded until the cause is gone). */
 typedef enum {
     BC_SAFE_NONE = 0,
-    BC_SAFE_SPEED_UNKNOWN, /* no valid speed/position sample, or too old */
-    BC_SAFE_INPUT_INVALID, /* a sample out of range, NaN, fronts out of order */
-    BC_SAFE_CURVES_FAILED, /* a target's curves could not be built (deceleration <= 0) */
-    BC_SAFE_NO_AUTHORITY,  /* the front is at or beyond the EOA */
-    BC_SAFE_START_UP,      /* after a start, until standstill and a fresh MA (the
-                              daemon's, docs/daemon.md "Restart on the safe side") */
+    BC_SAFE_SPEED_UNKNOWN,        /* no valid speed/position sample, or too old */
+    BC_SAFE_INPUT_INVALID,        /* a sample out of range, NaN, fronts out of order */
+    BC_SAFE_CURVES_FAILED,        /* a target's curves could not be built (deceleration <= 0) */
+    BC_SAFE_NO_AUTHORITY,         /* the front is at or beyond the EOA */
+    BC_SAFE_ODOMETRY_IMPLAUSIBLE, /* the odometry failed a plausibility check (etcs/latch.h):
+                                     held until standstill */
+    BC_SAFE_START_UP,             /* after a start, until standstill and a fresh MA (the
+                                     daemon's, docs/daemon.md "Restart on the safe side") */
     BC_SAFE_REASONS
 } bc_safe_reason;
 
@@ -47,18 +49,20 @@ void bc_onboard_config_default(bc_onboard_config *ret);
 
 /* The inputs latched at the start of a cycle. */
 typedef struct bc_onboard_inputs {
-    double t_s;             /* cycle time (simulated or monotonic) */
-    bool have_odometry;     /* a speed/position sample has been received */
-    double odometry_t_s;    /* its time stamp, same clock as t_s */
-    double v_mps;           /* V_est >= 0 */
-    double a_mps2;          /* measured acceleration */
-    double front_m;         /* destfront */
-    double over_m, under_m; /* confidence interval, >= 0 */
-    bool have_brake_pipe;   /* p_bp_kpa holds a valid, current main brake pipe
-                               pressure (false: the SB feedback has no effect) */
-    double p_bp_kpa;        /* main brake pipe pressure [kPa] (A.3.10 unit) */
-    bool trip_acknowledged; /* the driver acknowledges the train trip (DMI); ends
-                               the trip status at standstill only */
+    double t_s;                /* cycle time (simulated or monotonic) */
+    bool have_odometry;        /* a speed/position sample has been received */
+    double odometry_t_s;       /* its time stamp, same clock as t_s */
+    double v_mps;              /* V_est >= 0 */
+    double a_mps2;             /* measured acceleration */
+    double front_m;            /* destfront */
+    double over_m, under_m;    /* confidence interval, >= 0 */
+    bool have_brake_pipe;      /* p_bp_kpa holds a valid, current main brake pipe
+                                  pressure (false: the SB feedback has no effect) */
+    double p_bp_kpa;           /* main brake pipe pressure [kPa] (A.3.10 unit) */
+    bool odometry_implausible; /* the input latch found the odometry implausible: the safe
+                                  reaction odometry_implausible */
+    bool trip_acknowledged;    /* the driver acknowledges the train trip (DMI); ends
+                                  the trip status at standstill only */
 } bc_onboard_inputs;
 
 /* The published result of one cycle. Speeds in m/s, distances in m; a
@@ -118,6 +122,17 @@ int bc_onboard_init(bc_onboard *ob, const bc_scenario *sc, const bc_onboard_conf
  * ids (the MRDT is then "removed", ETCS.md 9 Table 16) unless the end of
  * authority and the MRSP profile are unchanged. */
 int bc_onboard_set_track(bc_onboard *ob, const bc_track *track);
+
+/* SUBSET-026 3.8.6, co-operative shortening of the MA: whether the train
+ * (estimated front, confidence interval, speed, acceleration) can still
+ * stop before the end of authority of track *t without the emergency
+ * brake, i.e. its front is not at or beyond the new target's EBI location
+ * at this speed (the SvL's EBI for an EoA/SvL, the LOA's otherwise). The
+ * new target's curves are built in the cycle's work area, which the next
+ * cycle rebuilds. Returns 1 (it can stop), 0 (it cannot, or the curves
+ * cannot be built: keep the current MA) or -EINVAL. */
+int bc_onboard_can_stop_before(bc_onboard *ob, const bc_track *t, double front_m, double over_m,
+                               double under_m, double v_mps, double a_mps2);
 
 /* New train data (docs/daemon.md, "Train data"): the braking description,
  * length and maximum speed of *train replace the current train from the

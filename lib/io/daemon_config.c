@@ -12,9 +12,24 @@
 static const char *const top_keys[] = {"format", "train_id", "cycle_ms", "scenario", "train",
                                        "inputs", "dds",      "realtime", "restart"};
 static const char *const train_keys[] = {"file", "confidence_level_pct"};
-static const char *const input_keys[] = {"max_age_ms", "can", "dds"};
+static const char *const input_keys[] = {"max_age_ms",
+                                         "max_clock_diff_ms",
+                                         "sequence_window",
+                                         "dds_sequence_window",
+                                         "resync_frames",
+                                         "odometry",
+                                         "can",
+                                         "dds"};
+static const char *const odometry_keys[] = {"tolerance_m", "max_accel_mps2"};
 static const char *const can_keys[] = {"port", "interface", "log", "dbc"};
-static const char *const dds_keys[] = {"enabled", "domain"};
+static const char *const dds_keys[] = {"enabled", "domain", "security"};
+/* dds.security: a bundle folder and/or the six documents, then the plugins */
+static const char *const sec_keys[] = {
+    "identity_ca", "identity_certificate", "private_key", "permissions_ca",
+    "governance",  "permissions",          "dir",         "plugin_dir"};
+/* the documents' names in a bundle folder (scripts/make-test-pki) */
+static const char *const sec_files[] = {"identity_ca.pem",    "cert.pem",       "key.pem",
+                                        "permissions_ca.pem", "governance.p7s", "permissions.p7s"};
 static const char *const rt_keys[] = {"mlock", "priority"};
 static const char *const restart_keys[] = {"state_file", "standstill_required"};
 static const char *const port_names[] = {"none", "socketcan", "candump"};
@@ -65,14 +80,51 @@ static int read_can(bc__jctx *c, json_t *can, const char *dir, bc_daemon_config 
     return rc < 0 ? rc : 0;
 }
 
+/* inputs.odometry: the latch's plausibility thresholds (docs/daemon.md). */
+static int read_odometry(bc__jctx *c, json_t *in, bc_daemon_config *d)
+{
+    json_t *o = NULL;
+    int rc = bc__jget_object(c, in, "odometry", 0,
+                             "an object {\"tolerance_m\", \"max_accel_mps2\"}", &o);
+    if (rc <= 0)
+        return rc;
+    size_t mark = bc__jpath_key(c, "odometry");
+    const bc__jrange tol_r = {0.0, 100.0, 0, 0};
+    const bc__jrange acc_r = {0.5, 20.0, 0, 0};
+    rc = bc__jcheck_keys(c, o, odometry_keys, N(odometry_keys), NULL);
+    if (rc == 0)
+        rc = bc__jget_number(c, o, "tolerance_m", &tol_r, 0, &d->odometry_tolerance_m);
+    if (rc >= 0)
+        rc = bc__jget_number(c, o, "max_accel_mps2", &acc_r, 0, &d->odometry_max_accel_mps2);
+    bc__jpath_pop(c, mark);
+    return rc;
+}
+
 static int read_inputs(bc__jctx *c, json_t *in, const char *dir, bc_daemon_config *d)
 {
     int rc = bc__jcheck_keys(c, in, input_keys, N(input_keys), NULL);
     double age_ms = d->max_input_age_s * 1000.0;
-    const bc__jrange age_r = {10.0, 10000.0, 0, 0};
+    double diff_ms = d->max_clock_diff_s * 1000.0;
+    int window = (int)d->sequence_window, resync = (int)d->resync_frames;
+    int dds_window = (int)d->dds_sequence_window;
+    /* older than a second is no current odometry: the safe reaction would
+     * come later than the cycle can bound it */
+    const bc__jrange age_r = {20.0, 1000.0, 0, 0};
+    const bc__jrange diff_r = {0.0, 1000.0, 0, 0};
     json_t *can = NULL;
     if (rc == 0)
         rc = bc__jget_number(c, in, "max_age_ms", &age_r, 0, &age_ms);
+    if (rc >= 0)
+        rc = bc__jget_number(c, in, "max_clock_diff_ms", &diff_r, 0, &diff_ms);
+    /* the 4-bit CAN counter: a step back must stay distinguishable (k < 8) */
+    if (rc >= 0)
+        rc = bc__jget_int(c, in, "sequence_window", 1, 7, 0, &window);
+    if (rc >= 0)
+        rc = bc__jget_int(c, in, "dds_sequence_window", 1, 1000, 0, &dds_window);
+    if (rc >= 0)
+        rc = bc__jget_int(c, in, "resync_frames", 2, 15, 0, &resync);
+    if (rc >= 0)
+        rc = read_odometry(c, in, d);
     if (rc >= 0)
         rc = bc__jget_bool(c, in, "dds", 0, &d->dds_inputs);
     if (rc >= 0)
@@ -80,6 +132,10 @@ static int read_inputs(bc__jctx *c, json_t *in, const char *dir, bc_daemon_confi
     if (rc < 0)
         return rc;
     d->max_input_age_s = age_ms / 1000.0;
+    d->max_clock_diff_s = diff_ms / 1000.0;
+    d->sequence_window = (unsigned)window;
+    d->resync_frames = (unsigned)resync;
+    d->dds_sequence_window = (unsigned)dds_window;
     if (can) {
         size_t mark = bc__jpath_key(c, "can");
         rc = read_can(c, can, dir, d);
@@ -88,7 +144,39 @@ static int read_inputs(bc__jctx *c, json_t *in, const char *dir, bc_daemon_confi
     return rc < 0 ? rc : 0;
 }
 
-static int read_small_objects(bc__jctx *c, json_t *doc, bc_daemon_config *d)
+/* dds.security (docs/security.md): every document from "dir" unless named
+ * on its own; without "dir" all six are required. */
+static int read_security(bc__jctx *c, json_t *dds, const char *dir, bc_daemon_config *d)
+{
+    json_t *o = NULL;
+    int rc = bc__jget_object(c, dds, "security", 0, "an object {\"dir\", \"governance\", ...}", &o);
+    if (rc <= 0)
+        return rc;
+    size_t mark = bc__jpath_key(c, "security");
+    bc_daemon_dds_security *s = &d->dds_security;
+    char *const doc[] = {s->identity_ca,    s->identity_certificate, s->private_key,
+                         s->permissions_ca, s->governance,           s->permissions};
+    char bundle[BC_DAEMON_PATH_MAX] = "";
+    rc = bc__jcheck_keys(c, o, sec_keys, N(sec_keys), NULL);
+    if (rc == 0)
+        rc = get_path(c, o, "dir", dir, 0, bundle, sizeof bundle);
+    for (size_t i = 0; rc >= 0 && i < N(sec_files); i++) {
+        rc = get_path(c, o, sec_keys[i], dir, 0, doc[i], BC_DAEMON_PATH_MAX);
+        if (rc == 0 && bundle[0])
+            rc = resolve(c, bundle, sec_files[i], doc[i], BC_DAEMON_PATH_MAX);
+        else if (rc == 0)
+            rc = bc__jerr_at(c, sec_keys[i], -EINVAL, "a path (or \"dir\", a bundle folder)",
+                             "missing");
+    }
+    if (rc >= 0)
+        rc = get_path(c, o, "plugin_dir", dir, 0, s->plugin_dir, sizeof s->plugin_dir);
+    if (rc >= 0)
+        s->enabled = true;
+    bc__jpath_pop(c, mark);
+    return rc < 0 ? rc : 0;
+}
+
+static int read_small_objects(bc__jctx *c, json_t *doc, const char *dir, bc_daemon_config *d)
 {
     json_t *o = NULL;
     int rc = bc__jget_object(c, doc, "dds", 0, "an object {\"enabled\", \"domain\"}", &o);
@@ -102,6 +190,8 @@ static int read_small_objects(bc__jctx *c, json_t *doc, bc_daemon_config *d)
              * port mapping (7400 + 250 d + offsets must fit 16 bits for
              * every participant index; tried: 231 and 232 fail) */
             rc = bc__jget_int(c, o, "domain", 0, BC_DDS_DOMAIN_MAX, 0, &d->dds_domain);
+        if (rc >= 0)
+            rc = read_security(c, o, dir, d);
         bc__jpath_pop(c, mark);
     }
     if (rc < 0)
@@ -144,6 +234,12 @@ static int build(bc__jctx *c, json_t *doc, const char *dir, bc_daemon_config *re
     d.cycle_ms = 100;
     d.confidence_level_pct = NAN;
     d.max_input_age_s = 0.5;
+    d.max_clock_diff_s = 0.2;
+    d.sequence_window = 3;
+    d.resync_frames = 3;
+    d.dds_sequence_window = 16;
+    d.odometry_tolerance_m = 5.0;
+    d.odometry_max_accel_mps2 = 5.0;
     snprintf(d.can_interface, sizeof d.can_interface, "can0");
     d.dds_enabled = true;
     d.mlock = true;
@@ -185,7 +281,7 @@ static int build(bc__jctx *c, json_t *doc, const char *dir, bc_daemon_config *re
         bc__jpath_pop(c, mark);
     }
     if (rc >= 0)
-        rc = read_small_objects(c, doc, &d);
+        rc = read_small_objects(c, doc, dir, &d);
     if (rc >= 0)
         rc = read_restart(c, doc, dir, &d);
     if (rc < 0)

@@ -17,6 +17,15 @@ expect_exit() {
   if [ "$rc" -eq "$code" ]; then ok "$name (exit $rc)"; else bad "$name: exit $rc, expected $code; stderr: $(cat "$TMP/err")"; fi
 }
 
+# bg_cleanup: for `trap bg_cleanup EXIT` in scripts that start daemons and
+# feeds in the background: kill the processes listed in the array pids and
+# remove $TMP.
+pids=()
+bg_cleanup() {
+  for p in "${pids[@]}"; do kill "$p" 2> /dev/null; done
+  rm -rf "$TMP"
+}
+
 # The closing line ctest and CI read, and the exit status.
 finish() {
   echo "$pass passed, $fail failed"
@@ -30,8 +39,9 @@ dds_loopback() {
   export CYCLONEDDS_URI='<CycloneDDS><Domain><General><Interfaces><NetworkInterface name="lo"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery><Tag>'"$1-$$"'</Tag><Peers><Peer address="127.0.0.1"/></Peers><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>20</MaxAutoParticipantIndex></Discovery></Domain></CycloneDDS>'
 }
 
-# scratch_dir: a scratch folder TMP and a list pids of background processes,
-# both cleaned up at exit (the processes killed, the folder removed).
+# scratch_dir: TMP a new scratch folder, and an array pids whose processes
+# are killed at exit, when TMP is removed (for scripts that run daemons
+# and feeds in the background). Call before anything else uses TMP.
 scratch_dir() {
   TMP="$(mktemp -d)"
   pids=()
@@ -41,4 +51,14 @@ scratch_dir() {
 # need_python3 WHY: skip the test (exit 77) without python3.
 need_python3() {
   command -v python3 > /dev/null || { echo "SKIP: python3 is needed $1"; exit 77; }
+}
+
+# demo_dds_conf SOURCE_DIR DOMAIN OUT: the bundled demo's daemon
+# configuration with DDS inputs instead of its CAN log, on DOMAIN, its
+# paths made absolute.
+demo_dds_conf() {
+  sed -e "s|\"demo-scenario.json\"|\"$1/sim-feeds/demo/demo-scenario.json\"|" \
+      -e "s|\"../trains/|\"$1/sim-feeds/trains/|" \
+      -e 's|"can": {[^}]*}|"dds": true|' \
+      -e "s|\"domain\": 0|\"domain\": $2|" "$1/sim-feeds/demo/demo.conf" > "$3"
 }

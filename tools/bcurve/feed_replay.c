@@ -28,7 +28,7 @@
 
 static const char help[] =
     "usage: bcurve feed --replay LOG --dds --dbc FILE.dbc [--train-id ID] [--domain N]\n"
-    "                   [--rate X | --as-fast-as-possible]\n"
+    "                   [--rate X | --as-fast-as-possible] [--security DIR]\n"
     "       bcurve feed --replay LOG --can IFACE [--rate X | --as-fast-as-possible]\n"
     "\n"
     "Pace an existing candump -l log (shared/docs/FORMATS.md section 2; e.g. the\n"
@@ -43,7 +43,8 @@ static const char help[] =
     "            acceleration (fronts: front - confidence_under_m, front, front +\n"
     "            confidence_over_m; quality from the frames' status: valid,\n"
     "            degraded, else invalid; flag simulated; counter +1 per sample;\n"
-    "            source time the log time), and one BrakePipe sample per BC_Brake\n"
+    "            source time the time of publication, as a sensor gateway stamps\n"
+    "            it), and one BrakePipe sample per BC_Brake\n"
     "            frame. Frames with a bad CRC or of other ids are not published and\n"
     "            are counted. Publishing starts when the first reader of\n"
     "            SpeedPosition (a daemon) has matched, waiting at most 30 s.\n"
@@ -57,6 +58,8 @@ static const char help[] =
     "  --train-id ID            with --dds: train id, 1..31 characters (default demo)\n"
     "  --domain N               with --dds: DDS domain id 0..230 (default 0)\n"
     "  --rate X                 X times real time, 0.01..1000 (default 1)\n"
+    "  --security DIR           with --dds: DDS Security with the identity bundle DIR\n"
+    "                           (a sensor gateway's: docs/security.md)\n"
     "  --as-fast-as-possible    no waiting between frames (a DDS reader that keeps\n"
     "                           only the newest sample sees few of them)\n"
     "  --help                   this text\n"
@@ -70,7 +73,7 @@ static const char help[] =
     "within 30 s, a write error), 2 wrong arguments.\n";
 
 typedef struct replay_args {
-    const char *log_path, *dbc_path, *can_iface, *train_id;
+    const char *log_path, *dbc_path, *can_iface, *train_id, *security;
     double domain, rate;
     int dds, fast;
 } replay_args;
@@ -132,6 +135,10 @@ static int parse_args(int argc, char **argv, replay_args *a)
             if (m < 0 || bc_args_whole_in(CMD, "--domain", val, 0, BC_DDS_DOMAIN_MAX, &d) < 0)
                 return -1;
             a->domain = (double)d;
+        } else if ((m = bc_args_match(CMD, argc, argv, &i, "--security", &val)) != 0) {
+            if (m < 0)
+                return -1;
+            a->security = val;
         } else if ((m = bc_args_match(CMD, argc, argv, &i, "--rate", &val)) != 0) {
             if (m < 0 || bc_args_number_in(CMD, "--rate", val, 0.01, 1000.0, &a->rate) < 0)
                 return -1;
@@ -183,6 +190,15 @@ static brakecurve_SpeedQuality quality_of(uint8_t a, uint8_t b)
     return brakecurve_QUALITY_INVALID;
 }
 
+/* The time of publication (UNIX epoch): a replayed frame is measured now
+ * for its reader, which judges freshness by it (docs/daemon.md). */
+static int64_t wall_now_ns(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
+
 /* One frame onto DDS: 0, or a negative errno of a write. */
 static int publish_frame(replay *r, const bc_can_frame *f)
 {
@@ -201,7 +217,7 @@ static int publish_frame(replay *r, const bc_can_frame *f)
         if (rc == 0 && r->have_odometry) {
             brakecurve_SpeedPosition *s = &r->sp;
             bc_dds_sample_init(&r->dds, BC_DDS_SPEED_POSITION, s);
-            s->source_time_ns = f->t_us * 1000;
+            s->source_time_ns = wall_now_ns();
             s->counter = r->sp_counter++;
             s->d_est_front_m = p.front_position_m;
             s->d_min_safe_front_m = p.front_position_m - p.confidence_under_m;
@@ -222,7 +238,7 @@ static int publish_frame(replay *r, const bc_can_frame *f)
         rc = bc_bcframes_decode_brake(&r->bf, f, &b);
         if (rc == 0) {
             bc_dds_sample_init(&r->dds, BC_DDS_BRAKE_PIPE, &r->bp);
-            r->bp.source_time_ns = f->t_us * 1000;
+            r->bp.source_time_ns = wall_now_ns();
             r->bp.counter = r->bp_counter++;
             r->bp.p_kpa = b.brake_pipe_kpa;
             int w = bc_dds_write_brake_pipe(&r->dds, &r->bp);
@@ -270,6 +286,8 @@ static int open_outputs(const replay_args *a, replay *r, bc_dbc *db)
     c.domain_id = (int)a->domain;
     c.readers = 0;
     c.writers = BC_DDS_BIT(BC_DDS_SPEED_POSITION) | BC_DDS_BIT(BC_DDS_BRAKE_PIPE);
+    if (bc_args_dds_security(CMD, a->security, &c) < 0)
+        return -1;
     int rc = bc_dds_open(&r->dds, &c);
     if (rc < 0) {
         bc_args_error(CMD,
