@@ -65,18 +65,19 @@ void bc_cycle_stats_summarize(const bc_cycle_stats *s, bc_cycle_summary *ret)
 }
 
 /* The time base of the record and the samples (docs/daemon.md, "Time"):
- * in replay the log's own timestamps (the first frame is due in the first
- * cycle), live the UNIX epoch (CLOCK_REALTIME - loop clock, once at start:
+ * in replay the log's own timestamps: cycle k runs k cycles after the log's
+ * first frame (the loop's start), as a live daemon started with the log
+ * would; live the UNIX epoch (CLOCK_REALTIME - loop clock, once at start:
  * the loop clock stays monotonic, a later step of the wall clock is not
  * followed). */
-static void epoch_init(bc_daemon *d, int64_t t0, int64_t period_ns)
+static void epoch_init(bc_daemon *d, int64_t t0)
 {
     if (d->epoch_known)
         return;
     if (d->replay) {
         if (!d->can.log_started)
             return; /* no frame yet */
-        d->epoch_offset_ns = d->can.log_t0_us * 1000 - t0 - period_ns;
+        d->epoch_offset_ns = d->can.log_t0_us * 1000 - t0;
     } else {
         struct timespec ts;
         clock_gettime(CLOCK_REALTIME, &ts);
@@ -120,7 +121,7 @@ int bc_daemon_run(bc_daemon *d)
             snprintf(d->stop_why, sizeof d->stop_why, "not a CAN log");
             return 1;
         }
-        epoch_init(d, t0, period_ns);
+        epoch_init(d, t0);
         bc_daemon_poll_dds(d, now);
         bc_onboard_inputs in;
         bc_latch_cycle_inputs(&d->latch, now, &in);

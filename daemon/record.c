@@ -147,5 +147,7 @@ void bc_record_start(FILE *f, const bc_daemon *d, int64_t now_ns)
             bc_state_origin_name(r->origin), r->restored.trip ? "true" : "false");
     flag(f, "wait_standstill", r->need_standstill);
     flag(f, "wait_dds_ma", r->need_dds_ma);
+    if (d->replay) /* the replayed log's first frame: the run's time zero */
+        fprintf(f, ",\"log_start_ns\":%" PRId64, d->can.log_t0_us * 1000);
     fputs("}\n", f);
 }

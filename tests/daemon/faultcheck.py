@@ -17,6 +17,12 @@ def main(argv):
     rec, varsf, reaction, reason, onset, bound = argv[1:7]
     checks = argv[7:]
     lines = [json.loads(l) for l in open(rec)]
+    # a replay's times are the log's (UNIX epoch, docs/daemon.md "Time"):
+    # onsets and bounds are seconds from the log's first frame
+    start = next((l for l in lines if l['topic'] == 'Start'), {})
+    for l in lines:
+        if 'time_ns' in l:
+            l['time_ns'] -= start.get('log_start_ns', 0)
     lim = [l for l in lines if l['topic'] == 'SupervisionLimits']
     health = [l for l in lines if l['topic'] == 'Health']
     vs = {}

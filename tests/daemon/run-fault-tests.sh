@@ -57,6 +57,7 @@ run_can() { # FAULT
   [ "$fault" = "-" ] && fault=none
   # shellcheck disable=SC2086
   python3 "$HERE/canfault.py" "$DEMO/demo.candump" "$TMP/f.candump" $fault > "$TMP/vars" || return 1
+  rm -f "$TMP/rec.jsonl" # a record is appended to: one per row
   "$D" --config "$DEMO/demo.conf" --replay "$TMP/f.candump" --as-fast-as-possible \
     --record "$TMP/rec.jsonl" --no-dds 2> "$TMP/d.err"
 }
@@ -71,6 +72,7 @@ run_dds() { # CASES
   local cases="$1"
   [ "$cases" = "-" ] && cases=""
   rm -f "$TMP/rec.jsonl"
+  rm -f "$TMP/rec.jsonl" # a record is appended to: one per row
   "$D" --config "$TMP/dds.conf" --record "$TMP/rec.jsonl" > /dev/null 2> "$TMP/d.err" &
   local d_pid=$!
   pids+=($d_pid)

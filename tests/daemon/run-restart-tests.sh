@@ -146,5 +146,6 @@ cmp -s "$TMP/first.jsonl" <(head -c "$n1" "$TMP/app.jsonl") && ok "the first run
 [ "$(grep -c '"topic":"Start"' "$TMP/app.jsonl")" -eq 2 ] && ok "two Start lines" || bad "Start lines: $(grep -c '"topic":"Start"' "$TMP/app.jsonl")"
 cmp -s "$TMP/first.jsonl" <(tail -c +"$((n1 + 1))" "$TMP/app.jsonl") && ok "the second run's lines equal the first's (deterministic)" || bad "second run differs"
 t_first=$(grep -m 1 '"topic":"SupervisionLimits"' "$TMP/first.jsonl" | grep -o '"time_ns":[0-9]*' | cut -d: -f2)
-[ "$t_first" = 1700000000000000000 ] && ok "time_ns of cycle 1 = the log's first frame (1700000000.000000 s, UNIX epoch)" || bad "time_ns $t_first"
+[ "$t_first" = 1700000000100000000 ] && ok "time_ns of cycle 1 = the log's first frame (1700000000.000000 s, UNIX epoch) + one cycle" || bad "time_ns $t_first"
+grep -m 1 '"topic":"Start"' "$TMP/first.jsonl" | grep -q '"log_start_ns":1700000000000000000}' && ok "Start line: log_start_ns of the log's first frame" || bad "Start: $(grep -m 1 Start "$TMP/first.jsonl")"
 finish
