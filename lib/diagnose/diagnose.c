@@ -3,6 +3,7 @@
 #include "diagnose/dg_internal.h"
 
 #include <errno.h>
+#include <stdio.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -19,6 +20,8 @@ void bc_dg_options_default(bc_dg_options *ret)
     ret->dt_s = 0.01;
     ret->max_named = BC_DG_MAX_NAMED;
     ret->leave_one_out = 1;
+    ret->progress = NULL;
+    ret->progress_ctx = NULL;
 }
 
 const char *bc_dg_verdict_name(bc_dg_verdict v)
@@ -28,6 +31,8 @@ const char *bc_dg_verdict_name(bc_dg_verdict v)
         return "named";
     case BC_DG_AMBIGUOUS:
         return "ambiguous";
+    case BC_DG_PARTIAL:
+        return "partial";
     default:
         return "none";
     }
@@ -100,11 +105,7 @@ static int fit_candidate(bc__dg_ctx *c, const bc__dg_model *cur, const bc_dg_fit
     bc__dg_model m = *cur;
     m.effect[m.n_effects++] = e;
     bc__dg_ctx_setup(c, &m, active);
-    for (int q = 0; q < BC_DG_NQ; q++) {
-        c->phi[q] = cur_fit->noise[q].phi;
-        c->sigma[q] = cur_fit->noise[q].used ? cur_fit->noise[q].sigma : 1.0;
-    }
-    c->noise_set = 1;
+    bc__dg_use_noise(c, cur_fit);
     double theta[BC_LM_MAX_PARAMS], best[BC_LM_MAX_PARAMS];
     bc__dg_theta_from_fit(c, cur_fit, theta);
     const int j0 = c->n_params - d->n_params;
@@ -161,10 +162,10 @@ static void fill_candidate(const bc__dg_ctx *c, const bc_dg_fit *fit, const bc_l
 
 /* Held-out speed RMS of a model fitted without each run in turn. */
 static int held_out_rms(bc__dg_ctx *c, const bc__dg_model *m, const bc_dg_fit *full,
-                        double *ret_rms)
+                        double *ret_rms, double *ret_stop_err)
 {
-    double ss = 0.0;
-    size_t n = 0;
+    double ss = 0.0, ss_d = 0.0;
+    size_t n = 0, n_d = 0;
     int active[BC_DG_MAX_RUNS];
     for (int out = 0; out < c->n_runs; out++) {
         const bc_dg_run *r = &c->runs[out];
@@ -173,11 +174,7 @@ static int held_out_rms(bc__dg_ctx *c, const bc__dg_model *m, const bc_dg_fit *f
         for (int i = 0; i < c->n_runs; i++)
             active[i] = i != out;
         bc__dg_ctx_setup(c, m, active);
-        for (int q = 0; q < BC_DG_NQ; q++) {
-            c->phi[q] = full->noise[q].phi;
-            c->sigma[q] = full->noise[q].used ? full->noise[q].sigma : 1.0;
-        }
-        c->noise_set = 1;
+        bc__dg_use_noise(c, full);
         double theta[BC_LM_MAX_PARAMS];
         bc__dg_theta_from_fit(c, full, theta);
         theta[BC__DG_P_DV0 + out] = 0.0;
@@ -201,8 +198,14 @@ static int held_out_rms(bc__dg_ctx *c, const bc__dg_model *m, const bc_dg_fit *f
             ss += dv * dv;
             n++;
         }
+        double dd = c->sim[out].stop_distance_m - r->stop_distance_m;
+        if (isfinite(dd)) {
+            ss_d += dd * dd;
+            n_d++;
+        }
     }
     *ret_rms = n ? sqrt(ss / (double)n) : NAN;
+    *ret_stop_err = n_d ? sqrt(ss_d / (double)n_d) : NAN;
     return 0;
 }
 
@@ -301,11 +304,14 @@ static double ar_mean_se(double sd, double phi, int m)
     return sd * sqrt(fmax(f, 1.0 / m) / m);
 }
 
-static void add_segments(bc_dg_result *res, const bc_dg_run *r, int run, int q, const double *resid,
-                         double sd, double phi)
+/* The segments of one run's residuals (stored in res when store), their
+ * number returned. */
+static int add_segments(bc_dg_result *res, const bc_dg_run *r, int run, int q, const double *resid,
+                        double sd, double phi, int store, double z_min)
 {
+    int found = 0;
     if (r->n < 3 || !(sd > 0.0))
-        return;
+        return 0;
     double dt = (r->t_s[r->n - 1] - r->t_s[0]) / (double)(r->n - 1);
     int m = dt > 0.0 ? (int)lround(SEGMENT_WINDOW_S / dt) : 3;
     if (m < 3)
@@ -330,7 +336,7 @@ static void add_segments(bc_dg_result *res, const bc_dg_run *r, int run, int q, 
         double mean = cnt ? s / cnt : 0.0;
         double z = cnt ? fabs(mean) / se : 0.0;
         size_t mid = k + (size_t)m / 2;
-        if (z > SEGMENT_Z) {
+        if (z > z_min) {
             if (!open) {
                 memset(&seg, 0, sizeof seg);
                 seg.run = run;
@@ -347,20 +353,22 @@ static void add_segments(bc_dg_result *res, const bc_dg_run *r, int run, int q, 
             sum_open += mean;
             n_open++;
         }
-        if (open && (z <= SEGMENT_Z || k + (size_t)m == r->n)) {
+        if (open && (z <= z_min || k + (size_t)m == r->n)) {
             seg.mean_residual = sum_open / n_open;
             double v0 = r->v0_mps;
             double va = isnan(seg.v_start_mps) ? v0 : seg.v_start_mps;
             double vb = isnan(seg.v_end_mps) ? 0.0 : seg.v_end_mps;
             seg.e_start_j_per_kg = fmax(0.5 * (v0 * v0 - va * va), 0.0);
             seg.e_end_j_per_kg = fmax(0.5 * (v0 * v0 - vb * vb), 0.0);
-            if (res->n_segments < BC_DG_MAX_SEGMENTS)
+            found++;
+            if (store && res->n_segments < BC_DG_MAX_SEGMENTS)
                 res->segments[res->n_segments++] = seg;
-            else
+            else if (store)
                 res->segments_truncated = 1;
             open = 0;
         }
     }
+    return found;
 }
 
 /* Localisation: residuals of the model as given (nominal nuisances, the
@@ -411,8 +419,20 @@ static int localise(bc__dg_ctx *c, bc_dg_result *res, const int *all)
     for (int q = 0; q < NQ && rc == 0; q++) {
         double sd, phi;
         series_noise((const double *const *)fin_res[q], n, c->n_runs, &sd, &phi);
-        for (int i = 0; i < c->n_runs; i++)
-            add_segments(res, &c->runs[i], i, q, base_res[q][i], sd, phi);
+        /* not below what the sensors resolve (speed, distance, deceleration,
+         * pressure): a run of the model itself has no segments */
+        static const double sd_floor[NQ] = {1e-3, 0.05, 0.01, 1e-3};
+        if (!(sd >= sd_floor[q]))
+            sd = sd_floor[q];
+        for (int i = 0; i < c->n_runs; i++) {
+            add_segments(res, &c->runs[i], i, q, base_res[q][i], sd, phi, 1, SEGMENT_Z);
+            /* what the final model leaves in the fitted quantities (the
+             * adequacy test; distance and deceleration are derived from the
+             * speed, their residuals are not AR(1)) */
+            if (q == 0 || q == 3)
+                res->adequacy_run[i].segments += add_segments(res, &c->runs[i], i, q, fin_res[q][i],
+                                                              sd, phi, 0, BC_DG_STRUCTURE_Z);
+        }
     }
     for (int q = 0; q < NQ; q++) {
         for (int i = 0; i < c->n_runs; i++) {
@@ -429,9 +449,23 @@ static int by_bic(const void *a, const void *b)
     return (x->bic > y->bic) - (x->bic < y->bic);
 }
 
-/* One round: every effect not yet named on top of the current model. */
+/* The most fits a diagnosis can make: the base and one per effect and round. */
+static long long fits_total(const bc_dg_options *opt)
+{
+    return 1 + (long long)opt->max_named * BC_DG_N_EFFECTS;
+}
+
+static void report(const bc_dg_options *opt, long long done)
+{
+    if (opt->progress)
+        opt->progress(opt->progress_ctx, done, fits_total(opt));
+}
+
+/* One round: every effect not yet named on top of the current model;
+ * *n_fits counts the fits made. */
 static int run_round(bc__dg_ctx *c, const bc_dg_options *opt, const int *all, bc_dg_result *res,
-                     bc__dg_model *cur, bc_dg_fit *cur_fit, int round, int *ret_done)
+                     bc__dg_model *cur, bc_dg_fit *cur_fit, int round, int *ret_done,
+                     long long *n_fits)
 {
     bc_dg_fit fits[BC_DG_N_EFFECTS];
     int first = res->n_candidates;
@@ -443,6 +477,7 @@ static int run_round(bc__dg_ctx *c, const bc_dg_options *opt, const int *all, bc
             continue;
         bc_lm_result lm;
         int rc = fit_candidate(c, cur, cur_fit, e, all, &fits[e], &lm);
+        report(opt, ++*n_fits);
         if (rc == -ETIME || rc == -EDOM) {
             /* the candidate leads the model where a run cannot be simulated
              * (no stop within the simulator's time limit, a friction bound
@@ -476,9 +511,11 @@ static int run_round(bc__dg_ctx *c, const bc_dg_options *opt, const int *all, bc
     if (opt->leave_one_out && n_fit_runs >= 2) {
         bc__dg_model with = *cur;
         with.effect[with.n_effects++] = cand[0].effect;
-        int rc = held_out_rms(c, &with, &fits[cand[0].effect], &cand[0].loo_rms_mps);
+        int rc = held_out_rms(c, &with, &fits[cand[0].effect], &cand[0].loo_rms_mps,
+                              &cand[0].loo_stop_err_m);
         if (rc == 0)
-            rc = held_out_rms(c, cur, cur_fit, &cand[0].loo_base_rms_mps);
+            rc = held_out_rms(c, cur, cur_fit, &cand[0].loo_base_rms_mps,
+                              &cand[0].loo_base_stop_err_m);
         if (rc < 0)
             return rc;
         cand[0].loo_done = 1;
@@ -491,6 +528,346 @@ static int run_round(bc__dg_ctx *c, const bc_dg_options *opt, const int *all, bc
     cur->effect[cur->n_effects++] = cand[0].effect;
     *cur_fit = fits[cand[0].effect];
     *ret_done = 0;
+    return 0;
+}
+
+static int worse(double after, double before)
+{
+    return isfinite(after) && isfinite(before) &&
+           after > before * (1.0 + BC_DG_WORSE_REL) + BC_DG_WORSE_M;
+}
+
+/* Sanity before "named" (diagnose.h step 6): nuisances at a bound, and a
+ * model that makes the stopping distances worse (overall, or held out for
+ * an effect when it was added) loses its effects; one that still does is
+ * not to be written. */
+static int sanity(const bc_train *t, const bc_dg_run *runs, int n_runs, const bc_dg_options *opt,
+                  bc_dg_result *res, bc_train *after)
+{
+    const bc_dg_fit *f = &res->final;
+    const double tol = 1e-9;
+    res->mass_at_bound = fabs(fabs(f->mass_factor - 1.0) - BC__DG_MASS_REL) < tol;
+    res->davis_at_bound = fabs(fabs(f->davis_factor - 1.0) - BC__DG_DAVIS_REL) < tol;
+    for (int i = 0; i < n_runs; i++)
+        res->dv0_at_bound[i] = runs[i].n > 0 && fabs(fabs(f->dv0_mps[i]) - BC__DG_DV0_MPS) < tol;
+    if (res->n_named == 0) {
+        if (worse(res->gap_after.stop_distance_error_m, res->gap_before.stop_distance_error_m)) {
+            res->model_ok = 0;
+            snprintf(res->reason, sizeof res->reason,
+                     "the calibrated nuisances make the stopping-distance error worse (%.2f m "
+                     "against %.2f m as given): no model is written",
+                     res->gap_after.stop_distance_error_m, res->gap_before.stop_distance_error_m);
+        }
+        return 0;
+    }
+    const bc_dg_effect_def *defs = bc_dg_effect_defs();
+    int held_out_worse = -1;
+    for (int i = 0; i < res->n_candidates; i++) {
+        const bc_dg_candidate *cd = &res->candidates[i];
+        if (cd->named && cd->loo_done && worse(cd->loo_stop_err_m, cd->loo_base_stop_err_m))
+            held_out_worse = i;
+    }
+    int overall_worse =
+        worse(res->gap_after.stop_distance_error_m, res->gap_before.stop_distance_error_m);
+    if (held_out_worse < 0 && !overall_worse)
+        return 0;
+    if (overall_worse)
+        snprintf(res->reason, sizeof res->reason,
+                 "withdrawn: with the named effect(s) the stopping-distance error gets worse "
+                 "(%.2f m against %.2f m as given)",
+                 res->gap_after.stop_distance_error_m, res->gap_before.stop_distance_error_m);
+    else
+        snprintf(res->reason, sizeof res->reason,
+                 "withdrawn: with %s the held-out stopping-distance error gets worse (%.2f m "
+                 "against %.2f m without it)",
+                 defs[res->candidates[held_out_worse].effect].name,
+                 res->candidates[held_out_worse].loo_stop_err_m,
+                 res->candidates[held_out_worse].loo_base_stop_err_m);
+    res->n_withdrawn = res->n_named;
+    memcpy(res->withdrawn, res->named, sizeof res->named);
+    for (int i = 0; i < res->n_candidates; i++) {
+        if (res->candidates[i].named) {
+            res->candidates[i].named = 0;
+            res->candidates[i].withdrawn = 1;
+        }
+    }
+    res->n_named = 0;
+    res->verdict = res->ambiguous[0] >= 0 ? BC_DG_AMBIGUOUS : BC_DG_NONE;
+    res->final = res->base;
+    int rc = bc_dg_result_train(t, res, after);
+    if (rc == 0)
+        rc = bc_dg_gap_compute(after, runs, n_runs, opt->dt_s, &res->gap_after);
+    if (rc == 0 &&
+        worse(res->gap_after.stop_distance_error_m, res->gap_before.stop_distance_error_m)) {
+        res->model_ok = 0;
+        size_t len = strlen(res->reason);
+        snprintf(res->reason + len, sizeof res->reason - len,
+                 "; the nuisances alone make it worse too: no model is written");
+    }
+    return rc;
+}
+
+/* Adequacy of the final model (diagnose.h step 6) and the verdict partial
+ * when the named effects leave structure. */
+static int adequacy(bc__dg_ctx *c, bc_dg_result *res, const int *all)
+{
+    bc__dg_model m = {res->n_named, {0}};
+    memcpy(m.effect, res->named, sizeof res->named);
+    bc__dg_ctx_setup(c, &m, all);
+    bc__dg_use_noise(c, &res->final);
+    double theta[BC_LM_MAX_PARAMS];
+    bc__dg_theta_from_fit(c, &res->final, theta);
+    int rc = bc__dg_adequacy(c, theta, &res->final, res);
+    if (rc < 0)
+        return rc;
+    int any_seg = 0;
+    for (int i = 0; i < c->n_runs; i++) {
+        bc_dg_adequacy *a = &res->adequacy_run[i];
+        a->structured = (a->tested && a->p_value < BC_DG_STRUCTURE_P) || a->segments > 0;
+        any_seg += a->segments;
+    }
+    res->adequacy.segments = any_seg;
+    res->adequacy.structured =
+        (res->adequacy.tested && res->adequacy.p_value < BC_DG_STRUCTURE_P) || any_seg > 0;
+    if (res->verdict == BC_DG_NAMED && res->adequacy.structured)
+        res->verdict = BC_DG_PARTIAL;
+    return 0;
+}
+
+/* The runs say something is missing that the library cannot name: a
+ * decisive candidate of the first round, not named (ambiguous, not
+ * confirmed held out, or withdrawn). */
+static int unexplained(const bc_dg_result *res)
+{
+    if (res->n_named > 0)
+        return 0;
+    for (int i = 0; i < res->n_candidates; i++)
+        if (res->candidates[i].round == 0 && res->candidates[i].delta_bic <= -BC_DG_DECISIVE_BIC)
+            return 1;
+    return 0;
+}
+
+/* Step 7: the shape the final model leaves, and with the speed as its
+ * driver the friction_speed_shape term that closes the gap best (the
+ * fitted shape times 0.5 .. 1.5: the bins see the deceleration, the term
+ * acts on the friction). after: scratch. */
+static int discover(const bc_train *t, const bc_dg_run *runs, int n_runs, const bc_dg_options *opt,
+                    bc_dg_result *res, bc_train *after)
+{
+    bc_dg_discovery *d = &res->discovery;
+    bc_dg_sim sim[BC_DG_MAX_RUNS];
+    memset(sim, 0, sizeof sim);
+    bc_dg_work w = {NULL, 0, 0};
+    int rc = bc_dg_result_train(t, res, after);
+    for (int i = 0; i < n_runs && rc == 0; i++) {
+        rc = bc_dg_sim_alloc(&runs[i], &sim[i]);
+        if (rc == 0 && runs[i].n > 0)
+            rc = bc_dg_simulate(after, &runs[i], runs[i].v0_mps + res->final.dv0_mps[i], opt->dt_s,
+                                &w, &sim[i]);
+    }
+    if (rc == 0)
+        rc = bc__dg_discover(after, runs, n_runs, sim, d);
+    d->tried = 1;
+    for (int i = 0; i < n_runs; i++)
+        bc_dg_sim_free(&sim[i]);
+    bc_dg_work_free(&w);
+    if (rc < 0 || !d->found || d->driver != BC_DG_DRIVER_SPEED)
+        return rc;
+    static const double scales[] = {0.5, 0.75, 1.0, 1.25, 1.5};
+    bc_dg_fit best_fit = res->final;
+    double best = res->gap_after.rms_speed_mps;
+    for (size_t k = 0; k < sizeof scales / sizeof scales[0] && rc == 0; k++) {
+        bc_dg_fit f = res->final;
+        for (int j = 0; j < BC_EFFECTS_SHAPE_KNOTS; j++) {
+            double dv = scales[k] * bc__dg_discovery_at(d, j * BC_EFFECTS_SHAPE_STEP_KMH);
+            f.effects.friction_shape[j] = fmin(fmax(f.effects.friction_shape[j] + dv, -0.8), 2.0);
+        }
+        rc = bc_dg_train_apply(t, f.mass_factor, f.davis_factor, &f.effects, after);
+        bc_dg_gap g;
+        if (rc == 0)
+            rc = bc_dg_gap_compute(after, runs, n_runs, opt->dt_s, &g);
+        if (rc == -ETIME || rc == -EDOM) {
+            rc = 0;
+            continue;
+        }
+        if (rc == 0 && g.rms_speed_mps < best &&
+            !worse(g.stop_distance_error_m, res->gap_after.stop_distance_error_m)) {
+            best = g.rms_speed_mps;
+            best_fit = f;
+            d->term_added = 1;
+            d->term_scale = scales[k];
+            d->gap_after = g;
+        }
+    }
+    if (rc == 0 && d->term_added)
+        res->final = best_fit;
+    return rc;
+}
+
+#define VAR_GRID 9
+#define VAR_GOLDEN 16
+
+/* Whitened cost of the runs active in c at theta with parameter j = x. */
+static int cost_at(bc__dg_ctx *c, double *theta, int j, double x, double *ret)
+{
+    theta[j] = x;
+    return bc__dg_cost(c, theta, ret);
+}
+
+static double pearson(const double *x, const double *y, int n)
+{
+    double mx = 0, my = 0;
+    for (int i = 0; i < n; i++) {
+        mx += x[i];
+        my += y[i];
+    }
+    mx /= n;
+    my /= n;
+    double sxy = 0, sxx = 0, syy = 0;
+    for (int i = 0; i < n; i++) {
+        sxy += (x[i] - mx) * (y[i] - my);
+        sxx += (x[i] - mx) * (x[i] - mx);
+        syy += (y[i] - my) * (y[i] - my);
+    }
+    return sxx > 0 && syy > 0 ? sxy / sqrt(sxx * syy) : NAN;
+}
+
+/* Step 8: for each named effect, its main parameter fitted per run (the
+ * rest of the final model and its noise held) against the shared value. */
+static int variation(bc__dg_ctx *c, bc_dg_result *res)
+{
+    const bc_dg_effect_def *defs = bc_dg_effect_defs();
+    int n_meas = 0;
+    for (int i = 0; i < c->n_runs; i++)
+        n_meas += c->runs[i].n > 0;
+    if (n_meas < 2)
+        return 0;
+    bc__dg_model m = {res->n_named, {0}};
+    memcpy(m.effect, res->named, sizeof res->named);
+    int j_eff = BC__DG_P_DV0 + c->n_runs;
+    for (int e = 0; e < res->n_named; e++) {
+        const bc_dg_effect_def *d = &defs[res->named[e]];
+        bc_dg_variation *v = &res->variation[res->n_variations++];
+        memset(v, 0, sizeof *v);
+        v->effect = res->named[e];
+        /* the parameter that carries the effect: the first non-zero */
+        int k = 0;
+        double p0 = *(const double *)(const void *)((const char *)&res->final.effects +
+                                                    d->params[0].offset);
+        if (p0 == 0.0 && d->n_params > 1)
+            k = 1;
+        v->param = k;
+        int j = j_eff + k;
+        j_eff += d->n_params;
+        double lo = d->params[k].lo, hi = d->params[k].hi;
+        double m2_shared = 0.0, m2_var = 0.0;
+        size_t n_obs = 0;
+        double order[BC_DG_MAX_RUNS], prior[BC_DG_MAX_RUNS], own[BC_DG_MAX_RUNS];
+        double cum = 0.0;
+        int nv = 0;
+        for (int i = 0; i < c->n_runs; i++) {
+            const bc_dg_run *r = &c->runs[i];
+            double e_own = 0.5 * r->v0_mps * r->v0_mps;
+            if (r->n == 0) {
+                cum += e_own;
+                continue;
+            }
+            int active[BC_DG_MAX_RUNS] = {0};
+            active[i] = 1;
+            bc__dg_ctx_setup(c, &m, active);
+            bc__dg_use_noise(c, &res->final);
+            double theta[BC_LM_MAX_PARAMS];
+            bc__dg_theta_from_fit(c, &res->final, theta);
+            double shared = theta[j], f_shared;
+            int rc = cost_at(c, theta, j, shared, &f_shared);
+            if (rc < 0)
+                return rc;
+            /* grid, then golden section around the best grid point */
+            double best_x = shared, best_f = f_shared;
+            for (int g = 0; g < VAR_GRID; g++) {
+                double x = lo + (hi - lo) * g / (VAR_GRID - 1), f;
+                rc = cost_at(c, theta, j, x, &f);
+                if (rc == -ETIME || rc == -EDOM)
+                    continue;
+                if (rc < 0)
+                    return rc;
+                if (f < best_f) {
+                    best_f = f;
+                    best_x = x;
+                }
+            }
+            double step = (hi - lo) / (VAR_GRID - 1);
+            double a = fmax(lo, best_x - step), b = fmin(hi, best_x + step);
+            const double gr = 0.6180339887498949;
+            double x1 = b - gr * (b - a), x2 = a + gr * (b - a), f1, f2;
+            if ((rc = cost_at(c, theta, j, x1, &f1)) < 0 && rc != -ETIME && rc != -EDOM)
+                return rc;
+            if (rc < 0)
+                f1 = INFINITY;
+            if ((rc = cost_at(c, theta, j, x2, &f2)) < 0 && rc != -ETIME && rc != -EDOM)
+                return rc;
+            if (rc < 0)
+                f2 = INFINITY;
+            for (int it = 0; it < VAR_GOLDEN; it++) {
+                if (f1 < f2) {
+                    b = x2;
+                    x2 = x1;
+                    f2 = f1;
+                    x1 = b - gr * (b - a);
+                    rc = cost_at(c, theta, j, x1, &f1);
+                    if (rc < 0)
+                        f1 = INFINITY;
+                } else {
+                    a = x1;
+                    x1 = x2;
+                    f1 = f2;
+                    x2 = a + gr * (b - a);
+                    rc = cost_at(c, theta, j, x2, &f2);
+                    if (rc < 0)
+                        f2 = INFINITY;
+                }
+                if (rc < 0 && rc != -ETIME && rc != -EDOM)
+                    return rc;
+            }
+            double xm = f1 < f2 ? x1 : x2, fm = fmin(f1, f2);
+            if (best_f < fm) {
+                xm = best_x;
+                fm = best_f;
+            }
+            /* interval from the curvature of the cost (-2 ln L) */
+            double h = 1e-3 * (hi - lo), fp, fmn;
+            double half = NAN;
+            if (cost_at(c, theta, j, fmin(xm + h, hi), &fp) == 0 &&
+                cost_at(c, theta, j, fmax(xm - h, lo), &fmn) == 0) {
+                double hh = 0.5 * (fmin(xm + h, hi) - fmax(xm - h, lo));
+                double curv = (fp - 2.0 * fm + fmn) / (hh * hh);
+                if (curv > 0.0)
+                    half = 1.96 * sqrt(2.0 / curv);
+            }
+            v->value[i] = xm;
+            v->ci_lo[i] = isfinite(half) ? fmax(xm - half, lo) : lo;
+            v->ci_hi[i] = isfinite(half) ? fmin(xm + half, hi) : hi;
+            m2_shared += f_shared;
+            m2_var += fm;
+            n_obs += c->len[i];
+            order[nv] = i;
+            prior[nv] = cum;
+            own[nv] = e_own;
+            v->n_runs++;
+            nv++;
+            cum += e_own;
+        }
+        v->tested = nv >= 2;
+        v->delta_bic = (m2_var - m2_shared) + (double)(nv - 1) * log((double)(n_obs ? n_obs : 1));
+        v->varies = v->tested && v->delta_bic <= -BC_DG_DECISIVE_BIC;
+        double val[BC_DG_MAX_RUNS];
+        for (int i = 0, u = 0; i < c->n_runs; i++)
+            if (c->runs[i].n > 0)
+                val[u++] = v->value[i];
+        v->r_order = pearson(order, val, nv);
+        v->r_prior_energy = pearson(prior, val, nv);
+        v->r_energy = pearson(own, val, nv);
+    }
     return 0;
 }
 
@@ -516,18 +893,20 @@ int bc_dg_diagnose(const bc_train *t, const bc_dg_run *runs, int n_runs, const b
     theta[BC__DG_P_MASS] = theta[BC__DG_P_DAVIS] = 1.0;
     bc_lm_result lm;
     rc = bc__dg_fit(&c, theta, OUTER_FITS, &ret->base, &lm);
+    long long fits = 1;
+    report(opt, fits);
     bc_dg_fit cur_fit = ret->base;
     for (int round = 0; rc == 0 && round < opt->max_named; round++) {
         int done = 0;
-        rc = run_round(&c, opt, all, ret, &cur, &cur_fit, round, &done);
+        rc = run_round(&c, opt, all, ret, &cur, &cur_fit, round, &done, &fits);
         if (done)
             break;
     }
-    if (rc == 0) {
+    if (rc == 0)
+        report(opt, fits_total(opt));
+    if (rc == 0)
         ret->final = cur_fit;
-        rc = localise(&c, ret, all);
-    }
-    ret->simulations = c.simulations;
+    ret->model_ok = 1;
     bc_train *after = rc == 0 ? malloc(sizeof *after) : NULL;
     if (rc == 0 && !after)
         rc = -ENOMEM;
@@ -537,6 +916,17 @@ int bc_dg_diagnose(const bc_train *t, const bc_dg_run *runs, int n_runs, const b
         rc = bc_dg_result_train(t, ret, after);
     if (rc == 0)
         rc = bc_dg_gap_compute(after, runs, n_runs, opt->dt_s, &ret->gap_after);
+    if (rc == 0)
+        rc = sanity(t, runs, n_runs, opt, ret, after);
+    if (rc == 0)
+        rc = localise(&c, ret, all);
+    if (rc == 0)
+        rc = adequacy(&c, ret, all);
+    if (rc == 0)
+        rc = variation(&c, ret);
+    if (rc == 0 && (ret->adequacy.structured || unexplained(ret)))
+        rc = discover(t, runs, n_runs, opt, ret, after);
+    ret->simulations = c.simulations;
     free(after);
     bc__dg_ctx_free(&c);
     return rc;
