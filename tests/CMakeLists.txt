@@ -160,10 +160,17 @@ else()
 endif()
 # The README's HIL commands exactly as written (DDS domain 0 over
 # sim-feeds/dds/cyclonedds-loopback.xml, in a private network namespace
-# when unshare is permitted).
-add_test(NAME readme_hil COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-readme-hil-tests.sh
-  ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
-set_tests_properties(readme_hil PROPERTIES TIMEOUT 240)
+# when unshare is permitted): the whole demo in real time, 150 s, so in the
+# release build only (the commands are the same in every build).
+if(BC_SANITIZE)
+  add_test(NAME readme_hil COMMAND ${CMAKE_COMMAND} -E echo
+    "SKIP: the README's HIL commands (150 s in real time) run in the release build")
+  set_tests_properties(readme_hil PROPERTIES SKIP_REGULAR_EXPRESSION "SKIP:")
+else()
+  add_test(NAME readme_hil COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-readme-hil-tests.sh
+    ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  set_tests_properties(readme_hil PROPERTIES TIMEOUT 300)
+endif()
 # brakecurved with DDS inputs fed by `bcurve feed --dds` over loopback DDS (domain 62);
 # dds_pub_inputs publishes MovementAuthority and TrainData samples to it.
 add_executable(dds_pub_inputs dds_pub_inputs.c)
