@@ -9,7 +9,7 @@
 
 #include "daemon.h"
 #include "ddsio/dds.h"
-#include "gamma/train_model.h"
+#include "montecarlo/train_model.h"
 #include "io/scenario.h"
 #include "io/train_file.h"
 #include "platform/notify.h"
@@ -111,7 +111,7 @@ static int parse_args(int argc, char **argv, args *a)
 }
 
 /* The train file's physics-derived gamma model replaces the scenario's
- * braking description (docs/gamma-physics.md, lib/gamma/train_model.h), at
+ * braking description (docs/gamma-physics.md, lib/montecarlo/train_model.h), at
  * the configured level or M_NVEBCL. The derivation's seed is fixed: the
  * daemon is deterministic. */
 static int apply_train_file(const char *config_path, const bc_daemon_config *cfg, bc_scenario *sc,

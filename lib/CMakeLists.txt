@@ -55,7 +55,6 @@ target_link_libraries(bc_etcs PUBLIC bc_physics m)
 add_library(bc_gamma STATIC
   gamma/gamma_physics.c
   gamma/gamma_draws.c
-  gamma/train_model.c
 )
 target_include_directories(bc_gamma PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bc_gamma PUBLIC bc_etcs bc_physics bc_stats m)
@@ -67,6 +66,8 @@ add_library(bc_montecarlo STATIC
   montecarlo/montecarlo.c
   montecarlo/mc_sample.c
   montecarlo/mc_check.c
+  montecarlo/mc_derive.c
+  montecarlo/train_model.c
 )
 target_include_directories(bc_montecarlo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bc_montecarlo PUBLIC bc_gamma bc_physics bc_stats m Threads::Threads)

@@ -20,9 +20,13 @@ foreach(t IN ITEMS
     test_targets test_onboard test_supervise test_gamma_physics test_gamma_train_model
     test_latch
     test_daemon_config test_measured_csv test_timeline test_candump test_dbc test_montecarlo
-    test_montecarlo_sources test_montecarlo_check test_sort)
+    test_montecarlo_sources test_montecarlo_check test_montecarlo_derive test_sort)
   bc_unit_test(${t})
 endforeach()
+# The 20-seed derivation test runs 3 seeds under the sanitizers.
+if(BC_SANITIZE)
+  target_compile_definitions(test_montecarlo_derive PRIVATE BC_SANITIZED_BUILD=1)
+endif()
 # The KORAIL campaign check samples every source (a stop plan per stop):
 # fewer runs in the sanitizer build (tolerances in test_montecarlo.c).
 if(BC_SANITIZE)
@@ -255,6 +259,18 @@ add_test(NAME daemon_alloc COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-a
   $<TARGET_FILE:brakecurved> $<TARGET_FILE:bcurve> $<TARGET_FILE:alloc_count> ${PROJECT_SOURCE_DIR} 64
   $<TARGET_FILE:dds_pub_inputs> ${BC_ALLOC_SANITIZED})
 set_tests_properties(daemon_alloc PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+
+# The margin case's validation (docs/margins.md): the three KORAIL trains at
+# 0.99 and 0.999 and ADE 19 at 0.99, every source, the model derived for the
+# train's max_speed_kmh checked from 60 and 120 km/h (ADE 19: 50 and 80);
+# every row must hold. Release build only (skipped under the sanitizers).
+set(BC_MARGINS_SANITIZED "")
+if(BC_SANITIZE)
+  set(BC_MARGINS_SANITIZED --sanitized)
+endif()
+add_test(NAME margins_subset COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/margins-table
+  --subset --bcurve $<TARGET_FILE:bcurve> ${BC_MARGINS_SANITIZED})
+set_tests_properties(margins_subset PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 # Floods of other trains' TrainData and odometry (domain 67): the daemon's
 # memory stays flat and its own train's feed applied (docs/dds.md, "Resource
 # limits"); skipped in sanitizer builds like daemon_alloc.

@@ -185,7 +185,7 @@ static void draw_sources(const bc__mc_sampler *s, const bc__mc_tilt *tl, bc_rng 
 
 /* Friction variates under the proposal, applied to work. */
 static void draw_friction(const bc__mc_sampler *s, const bc__mc_tilt *tl, bc_rng *r, bc_train *work,
-                          double *lw, double *x)
+                          double *lw, double *x, bc_gamma_variates *ret_v)
 {
     bc_gamma_variates v;
     bc_gamma_draw_variates(s->draw, r, &v);
@@ -215,17 +215,19 @@ static void draw_friction(const bc__mc_sampler *s, const bc__mc_tilt *tl, bc_rng
         sum += v.zk[k];
     x[BC__MC_ZK] = s->n_braked > 0 ? sum / s->n_braked : 0.0;
     bc_gamma_draw_apply(s->draw, &v, work);
+    if (ret_v)
+        *ret_v = v;
 }
 
 void bc__mc_draw_stop(const bc__mc_sampler *s, const bc__mc_tilt *tilt, uint64_t seed, long i,
-                      bc_train *work, double *ret_lw, double *x)
+                      bc_train *work, double *ret_lw, double *x, bc_gamma_variates *ret_fv)
 {
     bc_rng r;
     bc_rng_seed(&r, bc_rng_stream_seed(seed, i));
     double lw = 0.0;
     memset(x, 0, BC__MC_NVAR * sizeof *x);
     if (s->draw)
-        draw_friction(s, tilt, &r, work, &lw, x);
+        draw_friction(s, tilt, &r, work, &lw, x, ret_fv);
     if (s->any_source)
         draw_sources(s, tilt, &r, work, &lw, x);
     *ret_lw = lw;
@@ -274,26 +276,34 @@ static void stop_record(const bc__mc_sampler *s, uint64_t seed, long i, const do
     }
 }
 
-/* Stops lo..hi-1 on a private copy of the train (and plan when the draws
- * share one). The first error ends the range. */
+int bc__mc_worker_init(const bc__mc_sampler *s, bc_train **ret_work, bc_stop_plan **ret_plan)
+{
+    bc_train *work = malloc(sizeof *work);
+    *ret_plan = NULL;
+    *ret_work = work;
+    if (!work)
+        return -ENOMEM;
+    bc__mc_work_init(s, work);
+    return bc_stop_plan_create(work, &s->cfg, ret_plan);
+}
+
+/* Stops lo..hi-1 on a private copy of the train and a private plan (one
+ * for all stops when the draws share it, else rebuilt in place for every
+ * stop). The first error ends the range. */
 static void *run_range(void *arg)
 {
     job *j = arg;
     const bc__mc_sampler *s = j->s;
-    bc_train *work = malloc(sizeof *work);
-    bc_stop_plan *plan = NULL;
-    j->rc = work ? 0 : -ENOMEM;
-    if (j->rc == 0) {
-        bc__mc_work_init(s, work);
-        if (s->shared_plan)
-            j->rc = bc_stop_plan_create(work, &s->cfg, &plan);
-    }
+    bc_train *work;
+    bc_stop_plan *plan;
+    j->rc = bc__mc_worker_init(s, &work, &plan);
     for (long i = j->lo; i < j->hi && j->rc == 0; i++) {
         double lw, x[BC__MC_NVAR];
-        bc__mc_draw_stop(s, j->tilt, j->seed, i, work, &lw, x);
+        bc__mc_draw_stop(s, j->tilt, j->seed, i, work, &lw, x, NULL);
         bc_stop_result res;
-        j->rc = plan ? bc_stop_plan_run(plan, s->p.v0_mps, NULL, NULL, &res)
-                     : bc_stop_simulate(work, &s->cfg, s->p.v0_mps, NULL, NULL, &res);
+        j->rc = s->shared_plan ? 0 : bc_stop_plan_update(plan, work);
+        if (j->rc == 0)
+            j->rc = bc_stop_plan_run(plan, s->p.v0_mps, NULL, NULL, &res);
         if (j->rc == -ETIME && s->etime_infinite) {
             j->rc = 0;
             res.stop_distance_m = INFINITY;
@@ -371,5 +381,49 @@ int bc__mc_simulate_stops(const bc__mc_sampler *s, const bc__mc_tilt *tilt, uint
         rc = jobs[k].rc;
     free(tid);
     free(jobs);
+    return rc;
+}
+
+typedef struct range {
+    int (*fn)(void *ctx, long lo, long hi);
+    void *ctx;
+    long lo, hi;
+    int rc;
+} range;
+
+static void *range_thread(void *arg)
+{
+    range *r = arg;
+    r->rc = r->fn(r->ctx, r->lo, r->hi);
+    return NULL;
+}
+
+int bc__mc_for_ranges(int n_threads, long n, int (*fn)(void *ctx, long lo, long hi), void *ctx)
+{
+    const int nt = n_threads < n ? n_threads : (int)n;
+    range *rs = calloc((size_t)nt, sizeof *rs);
+    pthread_t *tid = calloc((size_t)nt, sizeof *tid);
+    int rc = rs && tid ? 0 : -ENOMEM;
+    int started = 0;
+    for (int k = 0; k < nt && rc == 0; k++) {
+        range *r = &rs[k];
+        r->fn = fn;
+        r->ctx = ctx;
+        r->lo = n * k / nt;
+        r->hi = n * (k + 1) / nt;
+        if (k == nt - 1) {
+            range_thread(r); /* the calling thread takes the last range */
+        } else if (pthread_create(&tid[k], NULL, range_thread, r) != 0) {
+            rc = -EAGAIN;
+        } else {
+            started++;
+        }
+    }
+    for (int k = 0; k < started; k++)
+        pthread_join(tid[k], NULL);
+    for (int k = 0; k < nt && rc == 0; k++) /* lowest range's error first */
+        rc = rs[k].rc;
+    free(tid);
+    free(rs);
     return rc;
 }

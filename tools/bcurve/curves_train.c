@@ -207,6 +207,9 @@ void bc__curves_train_write_json(FILE *out, const curves_train *ct)
     fputs(",\"confidence_level_pct\":", out);
     bc__curves_json_number(out, level_pct[ct->level]);
     fprintf(out, ",\"kdry_extrapolated\":%s", g->kdry_extrapolated[ct->level] ? "true" : "false");
+    fprintf(out, ",\"kdry_method\":\"%s\",\"kdry_target_exceed_p\":",
+            bc_mc_check_method_name(ct->gt.derivation.method));
+    bc__curves_json_number(out, ct->gt.derivation.target_p);
     /* train.gamma of a scenario file, as used */
     fprintf(out, ",\n\"gamma\":{\"brake_position\":\"%s\",\"emergency\":",
             position_names[ct->gt.position]);

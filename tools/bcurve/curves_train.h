@@ -11,7 +11,7 @@
 #include <stdio.h>
 
 #include "etcs/model.h"
-#include "gamma/train_model.h"
+#include "montecarlo/train_model.h"
 
 #define BC__CURVES_MAX_SETS 64
 

@@ -1,11 +1,13 @@
 /* A train file's gamma model in place of an ETCS train's braking
  * description (train_model.h). */
-#include "gamma/train_model.h"
+#include "montecarlo/train_model.h"
 
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "physics/units.h"
 
@@ -24,6 +26,11 @@ static const char *derive_reason(int rc)
         return "no braked vehicle, or a vehicle without a usable friction law";
     case -ENOMEM:
         return "out of memory";
+    case -ENODATA:
+        return "no friction law has statistics (intervals or a \"cv\"): no friction margin "
+               "could be stated (docs/train-file.md)";
+    case -ERANGE:
+        return "too few simulated stops beyond the level to bound it";
     default:
         return strerror(rc < 0 ? -rc : rc);
     }
@@ -69,7 +76,17 @@ int bc_gamma_train_model_replace(const bc_train *t, double level_pct,
     bc_gamma_physics_params_default(&p);
     p.v_max_mps = tr->max_speed_mps;
     p.seed = BC_GAMMA_TRAIN_SEED;
-    int rc = bc_gamma_physics_derive(t, &p, &g->model);
+    /* Kdry_rst at the level from full simulated stops with every source
+     * (docs/margins.md): seconds, a preparation step */
+    bc_mc_derivation *info = malloc(sizeof *info);
+    const long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+    int rc =
+        info ? bc_mc_deployed_model(t, tr->max_speed_mps, level,
+                                    ncpu < 1 ? 1 : (ncpu > 16 ? 16 : (int)ncpu), &g->model, info)
+             : -ENOMEM;
+    if (rc == 0)
+        g->derivation = info->level[level];
+    free(info);
     if (rc == 0) {
         g->params = p;
         g->level = level;
