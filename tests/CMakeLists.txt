@@ -140,6 +140,41 @@ set_tests_properties(daemon_dds PROPERTIES TIMEOUT 120)
 add_test(NAME daemon_notify COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-notify-tests.sh
   $<TARGET_FILE:brakecurved> ${PROJECT_SOURCE_DIR})
 set_tests_properties(daemon_notify PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+# Restart on the safe side: start-up EB until standstill and a fresh MA,
+# trip and EB kept in the state file, record appended on the log's time.
+add_test(NAME daemon_restart COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-restart-tests.sh
+  $<TARGET_FILE:brakecurved> ${PROJECT_SOURCE_DIR})
+set_tests_properties(daemon_restart PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+# Not-a-CAN-log replays, --cycles, the train id in JSON, the DDS domain
+# bound, an overrun counted after a 1.5 s stall, start line and summary.
+add_test(NAME daemon_defects COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-defect-tests.sh
+  $<TARGET_FILE:brakecurved> ${PROJECT_SOURCE_DIR})
+set_tests_properties(daemon_defects PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77)
+# Soak: 2 minutes in real time on the looped demo with DDS out (domain 71):
+# no overrun, memory and descriptors flat (the 1-hour figures: docs/daemon.md).
+# Release builds only: ASan's quarantine grows the memory by design.
+if(BC_SANITIZE)
+  add_test(NAME daemon_soak COMMAND ${CMAKE_COMMAND} -E echo
+    "SKIP: the soak measures memory growth, which the sanitizers' quarantine makes meaningless")
+  set_tests_properties(daemon_soak PROPERTIES SKIP_REGULAR_EXPRESSION "SKIP:")
+else()
+  add_test(NAME daemon_soak COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/soak.sh
+    $<TARGET_FILE:brakecurved> ${PROJECT_SOURCE_DIR} 120 71)
+  set_tests_properties(daemon_soak PROPERTIES TIMEOUT 240)
+endif()
+# The README's HIL commands exactly as written (DDS domain 0 over
+# sim-feeds/dds/cyclonedds-loopback.xml, in a private network namespace
+# when unshare is permitted): the whole demo in real time, 150 s, so in the
+# release build only (the commands are the same in every build).
+if(BC_SANITIZE)
+  add_test(NAME readme_hil COMMAND ${CMAKE_COMMAND} -E echo
+    "SKIP: the README's HIL commands (150 s in real time) run in the release build")
+  set_tests_properties(readme_hil PROPERTIES SKIP_REGULAR_EXPRESSION "SKIP:")
+else()
+  add_test(NAME readme_hil COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-readme-hil-tests.sh
+    ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  set_tests_properties(readme_hil PROPERTIES TIMEOUT 300)
+endif()
 # brakecurved with DDS inputs fed by `bcurve feed --dds` over loopback DDS (domain 62);
 # dds_pub_inputs publishes MovementAuthority and TrainData samples to it.
 add_executable(dds_pub_inputs dds_pub_inputs.c)
@@ -147,6 +182,10 @@ target_link_libraries(dds_pub_inputs PRIVATE bc_dds)
 add_test(NAME daemon_dds_inputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-dds-input-tests.sh
   $<TARGET_FILE:brakecurved> $<TARGET_FILE:bcurve> ${PROJECT_SOURCE_DIR} 62 $<TARGET_FILE:dds_pub_inputs>)
 set_tests_properties(daemon_dds_inputs PROPERTIES TIMEOUT 120)
+# After a restart whose last MA came from DDS, EB until a DDS MA (domain 72).
+add_test(NAME daemon_restart_dds COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-restart-dds-tests.sh
+  $<TARGET_FILE:brakecurved> $<TARGET_FILE:bcurve> ${PROJECT_SOURCE_DIR} 72 $<TARGET_FILE:dds_pub_inputs>)
+set_tests_properties(daemon_restart_dds PROPERTIES TIMEOUT 120)
 # DDS Security (docs/security.md) with the test PKI of scripts/make-test-pki
 # (domain 66): intruders change nothing, the trackside identity does, fake
 # limits reach no display, bad documents stop the start.

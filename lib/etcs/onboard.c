@@ -11,8 +11,8 @@
 #include "physics/units.h"
 
 static const char *const safe_names[BC_SAFE_REASONS] = {
-    "none",          "speed_unknown", "input_invalid",
-    "curves_failed", "no_authority",  "odometry_implausible",
+    "none",         "speed_unknown",        "input_invalid", "curves_failed",
+    "no_authority", "odometry_implausible", "start_up",
 };
 
 const char *bc_safe_reason_name(bc_safe_reason r)
@@ -584,4 +584,13 @@ int bc_onboard_sample_curves(const bc_onboard *ob, int i, double dv_mps, int n, 
                                   r.w_m, r.p_m,   r.i_m};
     }
     return k;
+}
+
+int bc_onboard_restore_trip(bc_onboard *ob)
+{
+    if (!ob)
+        return -EINVAL;
+    ob->tripped = true;
+    ob->trip_cond_prev = true;
+    return 0;
 }

@@ -33,6 +33,8 @@ typedef enum {
     BC_SAFE_NO_AUTHORITY,         /* the front is at or beyond the EOA */
     BC_SAFE_ODOMETRY_IMPLAUSIBLE, /* the odometry failed a plausibility check (etcs/latch.h):
                                      held until standstill */
+    BC_SAFE_START_UP,             /* after a start, until standstill and a fresh MA (the
+                                     daemon's, docs/daemon.md "Restart on the safe side") */
     BC_SAFE_REASONS
 } bc_safe_reason;
 
@@ -155,6 +157,13 @@ int bc_onboard_set_train(bc_onboard *ob, const bc_etcs_train *train);
  * (a new movement authority) before it can trip again. A cycle without a
  * valid position (safe reaction) keeps the status. */
 int bc_onboard_cycle(bc_onboard *ob, const bc_onboard_inputs *in, bc_onboard_output *ret);
+
+/* A train trip latched before a restart (the daemon's state file,
+ * docs/daemon.md "Restart on the safe side"): the trip status is set as if
+ * its condition had held in the previous cycle, so it lasts until
+ * standstill and acknowledgement, and the same condition does not trip
+ * again once acknowledged. Returns 0 or -EINVAL (NULL). */
+int bc_onboard_restore_trip(bc_onboard *ob);
 
 /* The curve of target i sampled at n speeds from 0 with step dv_mps: for
  * each speed the distance before the target's reference location of EBD,
