@@ -44,7 +44,7 @@ void bc_daemon_models_init(bc_daemon *d, const bc_etcs_train *scenario_train,
     if (scenario_train->kind == BC_TRAIN_LAMBDA) {
         m->lambda_base = scenario_train->lambda;
     } else {
-        /* the scenario reader's defaults (SCENARIO.md): Kv_int 0.7, Kr_int
+        /* the scenario reader's defaults (docs/scenario.md): Kv_int 0.7, Kr_int
          * 0.9 for every speed and length, Kt_int 1.1 */
         memset(&m->lambda_base, 0, sizeof m->lambda_base);
         m->lambda_base.kv_int.k = (bc_step_fn){1, {0.0}, {0.7}};

@@ -93,7 +93,7 @@ add_library(bc_io STATIC
 target_include_directories(bc_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bc_io PUBLIC bc_etcs bc_physics PkgConfig::JANSSON)
 
-# The OS behind interfaces (docs: ARCHITECTURE.md, STYLE.md "pure core, thin
+# The OS behind interfaces (docs: docs/architecture.md, docs/style.md "pure core, thin
 # edges"): clock (monotonic / simulated), CAN ports (SocketCAN, candump log,
 # socketpair), sd_notify. Linux-only; the log port reads through bc_io's
 # candump reader.
@@ -109,7 +109,7 @@ add_library(bc_platform STATIC
 target_include_directories(bc_platform PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bc_platform PUBLIC bc_io)
 
-# The data-generation sweep (MODEL.md section 8, docs/sweep.md): one ride of
+# The data-generation sweep (docs/model.md section 8, docs/sweep.md): one ride of
 # a seeded freight consist along a speed profile, the grid and its shards
 # (pure numerics, no allocation), and the run of a range of rides on threads
 # with its tables compressed by zstd (libzstd-dev) into the caller's streams.

@@ -44,7 +44,7 @@ target_link_options(test_sort PRIVATE -Wl,--wrap=malloc)
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run-cli-tests.sh
   $<TARGET_FILE:bcurve> ${PROJECT_SOURCE_DIR})
 
-# ERA braking-curves tool reference cases (shared/reference/etcs/README.md):
+# ERA braking-curves tool reference cases (tests/data/etcs/README-reference.md):
 # one ctest entry per case, run through `bcurve curves` by one runner.
 file(GLOB BC_ETCS_REF_CASES ${PROJECT_SOURCE_DIR}/tests/data/etcs/*.json)
 list(LENGTH BC_ETCS_REF_CASES BC_ETCS_REF_COUNT)
@@ -63,14 +63,10 @@ add_test(NAME cli_curves COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run-curves
 add_test(NAME cli_options COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run-options-tests.sh
   $<TARGET_FILE:bcurve> ${PROJECT_SOURCE_DIR})
 
-# No tracked file points into the design-note folder a clone does not have
-# (scripts/check-no-shared-refs). OFF until the references are rewritten to
-# docs/ and tests/data/ (the rewrite script run at integration), then ON.
-option(BC_CHECK_SHARED_REFS "ctest no_shared_refs: fail on references outside the repository" OFF)
-if(BC_CHECK_SHARED_REFS)
-  add_test(NAME no_shared_refs COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-no-shared-refs
-    ${PROJECT_SOURCE_DIR})
-endif()
+# No tracked file points into a design-note folder a clone does not have
+# (scripts/check-no-shared-refs): what a user needs is in docs/ and tests/data/.
+add_test(NAME no_shared_refs COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-no-shared-refs
+  ${PROJECT_SOURCE_DIR})
 
 # The layer rules of docs/architecture.md hold for every #include and every
 # library target (scripts/check-layers), and the check finds violations.
@@ -80,7 +76,7 @@ add_test(NAME layer_rules COMMAND ${PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check
 add_test(NAME layer_rules_detect COMMAND bash
   ${CMAKE_CURRENT_SOURCE_DIR}/layers/run-layer-check-tests.sh ${PROJECT_SOURCE_DIR})
 
-# Formatting is part of the build's contract (STYLE.md).
+# Formatting is part of the build's contract (docs/style.md).
 find_program(CLANG_FORMAT NAMES clang-format clang-format-14)
 if(CLANG_FORMAT)
   file(GLOB_RECURSE BC_FORMATTED ${PROJECT_SOURCE_DIR}/lib/*.c ${PROJECT_SOURCE_DIR}/lib/*.h
@@ -160,7 +156,7 @@ if(BC_SANITIZE)
 else()
   add_test(NAME daemon_soak COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/soak.sh
     $<TARGET_FILE:brakecurved> ${PROJECT_SOURCE_DIR} 120 71)
-  set_tests_properties(daemon_soak PROPERTIES TIMEOUT 240)
+  set_tests_properties(daemon_soak PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE)
 endif()
 # The README's HIL commands exactly as written (DDS domain 0 over
 # sim-feeds/dds/cyclonedds-loopback.xml, in a private network namespace

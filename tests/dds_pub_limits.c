@@ -36,7 +36,7 @@ static int usage(const char *msg)
 }
 
 /* A plausible cycle at 100 km/h approaching an EOA, with the commands the
- * status implies (ETCS.md 9: warning sound in Warning, SB/EB in
+ * status implies (docs/etcs.md 9: warning sound in Warning, SB/EB in
  * Intervention). */
 static void fill(brakecurve_SupervisionLimits *s, uint64_t cycle, brakecurve_SupervisionStatus st)
 {

@@ -1,4 +1,4 @@
-/* Adhesion limit models (lib/physics/adhesion.c, MODEL.md section 5). */
+/* Adhesion limit models (lib/physics/adhesion.c, docs/model.md section 5). */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -55,7 +55,7 @@ static void each_model_matches_hand_values_at_0_and_100_kmh(void **state)
     }
 }
 
-/* Scaled hand values at the table's typical dry mu0 (MODEL.md section 5):
+/* Scaled hand values at the table's typical dry mu0 (docs/model.md section 5):
  *   zhang   0.31:  0.183082 * 0.31/0.314524 = 0.180449
  *   ch.-dies 0.33: 0.250843 * 0.33/0.326667 = 0.253403
  *   german  0.33:  0.179380 * 0.33/0.330286 = 0.179225
@@ -104,7 +104,7 @@ static void explicit_mu0_models_take_mu0_directly(void **state)
     assert_near(bc_adhesion_mu(&a, 100.0 * kmh), 0.0763636, 1e-7);
 }
 
-/* MODEL.md section 5: changing mu0 multiplies the whole curve, so
+/* docs/model.md section 5: changing mu0 multiplies the whole curve, so
  * mu(v; mu0) / mu(v; own) is the same at every speed. Checked 0-300 km/h in
  * 10 km/h steps; relative tolerance 1e-12 (a few ulps of the two products). */
 static void mu0_scaling_keeps_the_curve_shape(void **state)

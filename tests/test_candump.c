@@ -1,4 +1,4 @@
-/* candump log lines (lib/io/candump.c) against FORMATS.md section 2 and
+/* candump log lines (lib/io/candump.c) against docs/formats.md section 2 and
  * can-utils: the lines below are what candump -l writes (candump.c:
  * "(%010lu.%06lu) %*s %s", lib.c sprint_canframe: upper-case hex, "R" or
  * "R<dlc>" for remote frames, "##<flags>" for CAN FD, 8 digits for error

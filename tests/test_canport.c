@@ -231,7 +231,7 @@ static void pair_error_frames_drive_the_bus_state(void **state)
 
 /* ---- candump-log port ---------------------------------------------------- */
 
-/* FORMATS.md section 2's examples, with a damaged line in the middle. */
+/* docs/formats.md section 2's examples, with a damaged line in the middle. */
 static const char example_log[] = "(1436509052.249713) can0 123#DEADBEEF\n"
                                   "(1436509052.250021) can0 1F334455#1122334455667788\n"
                                   "(1436509052.2500xx) can0 123#00\n"

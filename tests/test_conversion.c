@@ -1,5 +1,5 @@
 /* The lambda conversion model (lib/etcs/conversion.c, SUBSET-026 3.13.3,
- * A.3.7-A.3.9, shared/docs/ETCS.md section 2). */
+ * A.3.7-A.3.9, docs/etcs.md section 2). */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -15,7 +15,7 @@
 #include "etcs/conversion.h"
 #include "physics/units.h"
 
-/* ETCS.md 2.2 prints V_lim with 6 decimals and every deceleration rounded to
+/* docs/etcs.md 2.2 prints V_lim with 6 decimals and every deceleration rounded to
  * 6 decimals with trailing zeros dropped (0.826 = 0.826000, 0.58173 =
  * 0.581730: the exact decimal values of the A.3.7 polynomials, checked by
  * hand), so half a unit of the 6th decimal is the tolerance of both. */
@@ -31,7 +31,7 @@ typedef struct decel_row {
     double a_mps2[MAX_ROW_STEPS];
 } decel_row;
 
-/* ETCS.md 2.2 worked table (A.3.7), every row. */
+/* docs/etcs.md 2.2 worked table (A.3.7), every row. */
 static const decel_row rows[] = {
     {100.0, 120.948338, 4, {0.0, 120.948338, 150.0, 180.0}, {0.826, 0.6171, 0.5915, 0.58173}},
     {135.0, 137.525350, 4, {0.0, 137.525350, 150.0, 180.0}, {1.0885, 0.846338, 0.796845, 0.777201}},
@@ -52,14 +52,14 @@ static void check_row(const bc_step_fn *f, const decel_row *r)
     assert_int_equal(f->n, r->n);
     for (int k = 0; k < r->n; k++) {
         if (k == 1) {
-            /* V_lim, ETCS.md 2.2 (6 decimals) */
+            /* V_lim, docs/etcs.md 2.2 (6 decimals) */
             assert_near(bc_mps_to_kmh(f->from[k]), r->from_kmh[k], TOL_TABLE);
         } else {
             /* 0 and the fixed steps: the key is bc_kmh_to_mps(km/h) exactly
              * (conversion.h), so no tolerance */
             assert_true(f->from[k] == bc_kmh_to_mps(r->from_kmh[k]));
         }
-        /* ETCS.md 2.2, 6 decimals */
+        /* docs/etcs.md 2.2, 6 decimals */
         assert_near(f->value[k], r->a_mps2[k], TOL_TABLE);
     }
 }
@@ -79,7 +79,7 @@ static void v_lim_matches_every_worked_row(void **state)
     (void)state;
     for (size_t i = 0; i < N_ROWS; i++) {
         double v_lim_mps = bc_conversion_v_lim_mps(rows[i].lambda0_pct);
-        /* ETCS.md 2.2, 6 decimals */
+        /* docs/etcs.md 2.2, 6 decimals */
         assert_near(bc_mps_to_kmh(v_lim_mps), rows[i].v_lim_kmh, TOL_TABLE);
     }
 }
@@ -136,8 +136,8 @@ static void service_decel_below_135_uses_lambda(void **state)
 static void service_decel_above_180_kmh_keeps_135_not_lambda(void **state)
 {
     (void)state;
-    /* ETCS.md 12 item 3: the ERA tool's 0.86315 (lambda 150) is wrong; the
-     * SRS value is the lambda0 = 135 one, 0.777201 (ETCS.md 2.2, 6 decimals) */
+    /* docs/etcs.md 12 item 3: the ERA tool's 0.86315 (lambda 150) is wrong; the
+     * SRS value is the lambda0 = 135 one, 0.777201 (docs/etcs.md 2.2, 6 decimals) */
     bc_step_fn f;
     bc_conversion_service_decel(150.0, &f);
     assert_near(bc_step_fn_eval(&f, bc_kmh_to_mps(190.0)), 0.777201, TOL_TABLE);
@@ -156,7 +156,7 @@ static void lambda_100_boundaries_take_the_lower_step(void **state)
     bc_conversion_basic_decel(100.0, &f);
     double v_lim = bc_conversion_v_lim_mps(100.0);
 
-    /* ETCS.md 0 and 12 items 1-2: V_k < V <= V_k+1; values ETCS.md 2.2 */
+    /* docs/etcs.md 0 and 12 items 1-2: V_k < V <= V_k+1; values docs/etcs.md 2.2 */
     assert_near(bc_step_fn_eval(&f, 0.0), 0.826, TOL_TABLE);
     assert_near(bc_step_fn_eval(&f, v_lim), 0.826, TOL_TABLE);
     assert_near(bc_step_fn_eval(&f, nextafter(v_lim, INFINITY)), 0.6171, TOL_TABLE);
@@ -179,7 +179,7 @@ static void lambda_30_boundaries_at_100_and_120_take_the_lower_step(void **state
     bc_conversion_basic_decel(30.0, &f);
     double v_lim = bc_conversion_v_lim_mps(30.0);
 
-    /* ETCS.md 0 boundary rule; values ETCS.md 2.2 row lambda0 = 30 */
+    /* docs/etcs.md 0 boundary rule; values docs/etcs.md 2.2 row lambda0 = 30 */
     assert_near(bc_step_fn_eval(&f, v_lim), 0.301, TOL_TABLE);
     assert_near(bc_step_fn_eval(&f, nextafter(v_lim, INFINITY)), 0.24579, TOL_TABLE);
     assert_near(eval_kmh(&f, 100.0), 0.24579, TOL_TABLE);
@@ -193,7 +193,7 @@ static void lambda_30_boundaries_at_100_and_120_take_the_lower_step(void **state
 static void fixed_step_dropped_when_v_lim_reaches_it(void **state)
 {
     (void)state;
-    /* Rows 100 and 200 of ETCS.md 2.2 already drop 100/120 and 150 km/h.
+    /* Rows 100 and 200 of docs/etcs.md 2.2 already drop 100/120 and 150 km/h.
      * Inside 30..250 % V_lim stays below 180 km/h (179.03 at 250 %), so the
      * rule for 180 km/h is exercised with lambda0 = 254 % (outside the
      * applicable range, which basic_decel does not check):
@@ -215,7 +215,7 @@ typedef struct times_row {
     double t_be_cm0, t_be_cmt, t_bs_cm0, t_bs_cmt, kto;
 } times_row;
 
-/* ETCS.md 2.3 worked table, every row. It prints 2 to 4 decimals; each value
+/* docs/etcs.md 2.3 worked table, every row. It prints 2 to 4 decimals; each value
  * is the exact decimal result of the A.3.8/A.3.9 formula (e.g. 2.30 + 0.17 *
  * 7^2 = 10.63, 1.16 * 22.39 = 25.9724), so 5e-4 s covers the printing. */
 static const times_row times_rows[] = {
@@ -261,7 +261,7 @@ static void build_up_times_match_every_worked_row(void **state)
 static void reaction_times_follow_the_position(void **state)
 {
     (void)state;
-    /* ETCS.md 2.3 reaction-time table (exact table values) */
+    /* docs/etcs.md 2.3 reaction-time table (exact table values) */
     static const struct {
         bc_brake_position pos;
         double eb, sb;
@@ -281,7 +281,7 @@ static void reaction_times_follow_the_position(void **state)
 static void length_used_is_at_least_400_only_where_the_table_says(void **state)
 {
     (void)state;
-    /* Hand values, ETCS.md 2.3 rows (exact decimals, 1e-9 s for double
+    /* Hand values, docs/etcs.md 2.3 rows (exact decimals, 1e-9 s for double
      * rounding): EB P positions and SB Freight G use max(400, L); the others
      * the real length.
      *   Passenger P 0 m:   EB 2.30 + 0.17*16 = 5.02, SB 3.00
@@ -298,7 +298,7 @@ static void coefficient_row_switches_above_900_m(void **state)
 {
     (void)state;
     double above = nextafter(900.0, INFINITY);
-    /* Hand values from the ETCS.md 2.3 rows, L/100 = 9 (exact decimals;
+    /* Hand values from the docs/etcs.md 2.3 rows, L/100 = 9 (exact decimals;
      * 1e-9 s at 900 m, 1e-6 s just above it for the length's last bit):
      *   <= 900 row: FP EB 2.30 + 0.17*81 = 16.07, SB 3.00 + 2.77*9 = 27.93
      *               FG EB 12.00 + 0.05*81 = 16.05, SB 27.93
@@ -321,7 +321,7 @@ static void times_reject_lengths_outside_the_model_untouched(void **state)
     bc_conversion_times t, before;
     memset(&t, 0x5a, sizeof t);
     before = t;
-    /* ETCS.md 2.3 / conversion.h: above 900 m passenger P, above 1500 m
+    /* docs/etcs.md 2.3 / conversion.h: above 900 m passenger P, above 1500 m
      * freight, negative or NaN */
     assert_int_equal(
         bc_conversion_times_compute(BC_BRAKE_POSITION_PASSENGER_P, nextafter(900.0, INFINITY), &t),
@@ -343,7 +343,7 @@ static const double kmh200_mps = 200.0 / 3.6;
 static void applicable_inside_the_limits(void **state)
 {
     (void)state;
-    /* ETCS.md 2.1: at the limits and just inside them */
+    /* docs/etcs.md 2.1: at the limits and just inside them */
     double v = bc_kmh_to_mps(160.0);
     assert_int_equal(bc_conversion_applicable(30.0, BC_BRAKE_POSITION_PASSENGER_P, 700.0, v), 0);
     assert_int_equal(
@@ -372,7 +372,7 @@ static void applicable_inside_the_limits(void **state)
 static void not_applicable_just_outside_the_limits(void **state)
 {
     (void)state;
-    /* ETCS.md 2.1: just outside each limit, and NaN */
+    /* docs/etcs.md 2.1: just outside each limit, and NaN */
     double v = bc_kmh_to_mps(160.0);
     assert_int_equal(
         bc_conversion_applicable(nextafter(30.0, 0.0), BC_BRAKE_POSITION_PASSENGER_P, 700.0, v),

@@ -176,7 +176,7 @@ static void ebd_lambda_steps_match_closed_form(void **state)
     double expected = vl * vl / (2 * 0.826) + (v150 * v150 - vl * vl) / (2 * 0.6171) +
                       (v160 * v160 - v150 * v150) / (2 * 0.5915);
     assert_near(7000.0 - d_at(&f->curve, v160), expected, 1e-6);
-    /* ETCS.md 7.7 worked value: EBD(100 km/h) = 467.07 m (ERA tool, 0.01 m) */
+    /* docs/etcs.md 7.7 worked value: EBD(100 km/h) = 467.07 m (ERA tool, 0.01 m) */
     assert_near(7000.0 - d_at(&f->curve, KMH(100)), 467.07, 0.005);
     assert_int_equal(f->curve.n, 4);
     assert_true(f->curve.arcs[0].v1_mps == vl);
@@ -186,7 +186,7 @@ static void ebd_lambda_steps_match_closed_form(void **state)
     fixture_free(f);
 }
 
-/* ETCS.md 0 and 12 item 2: "V > v_from", the lower step at an exact
+/* docs/etcs.md 0 and 12 item 2: "V > v_from", the lower step at an exact
  * boundary. */
 static void a_safe_at_step_boundary_takes_lower_step(void **state)
 {
@@ -204,7 +204,7 @@ static void a_safe_at_step_boundary_takes_lower_step(void **state)
     fixture_free(f);
 }
 
-/* Kv_int a/b interpolated on A_ebmax (ETCS.md 4.2), Kr_int(L) by length
+/* Kv_int a/b interpolated on A_ebmax (docs/etcs.md 4.2), Kr_int(L) by length
  * step: A_brake_safe = Kv Kr A_brake_emergency. */
 static void lambda_safe_decel_folds_kv_and_kr(void **state)
 {
@@ -232,7 +232,7 @@ static void lambda_safe_decel_folds_kv_and_kr(void **state)
     fixture_free(f);
 }
 
-/* ETCS.md 3 and 12 item 7: the lowest gradient under [d - L, d]; breaks
+/* docs/etcs.md 3 and 12 item 7: the lowest gradient under [d - L, d]; breaks
  * at from_i and from_i + L; uncovered parts count as 0 per mille. */
 static void gradient_is_lowest_under_the_train(void **state)
 {
@@ -265,7 +265,7 @@ static void gradient_is_lowest_under_the_train(void **state)
     fixture_free(f);
 }
 
-/* ETCS.md 3 check values: A_gradient for unknown / 40 % rotating mass. */
+/* docs/etcs.md 3 check values: A_gradient for unknown / 40 % rotating mass. */
 static void a_gradient_follows_rotating_mass_rule(void **state)
 {
     (void)state;
@@ -318,7 +318,7 @@ static void ebd_arcs_break_at_gradient_changes(void **state)
     fixture_free(f);
 }
 
-/* ETCS.md 5: the EBD of an LOA passes R at V_target + dV_ebi(V_target) and
+/* docs/etcs.md 5: the EBD of an LOA passes R at V_target + dV_ebi(V_target) and
  * continues beyond it down to V_target. */
 static void loa_ebd_passes_target_at_dv_ebi(void **state)
 {
@@ -341,7 +341,7 @@ static void loa_ebd_passes_target_at_dv_ebi(void **state)
     fixture_free(f);
 }
 
-/* ETCS.md 5 / 12 item 13: A_safe <= 0 on a steep downhill: -EDOM, and the
+/* docs/etcs.md 5 / 12 item 13: A_safe <= 0 on a steep downhill: -EDOM, and the
  * message says where. */
 static void steep_downhill_is_edom(void **state)
 {
@@ -359,7 +359,7 @@ static void steep_downhill_is_edom(void **state)
     fixture_free(f);
 }
 
-/* ETCS.md 4.3 / 4.5: reduced adhesion caps A_brake_safe at A_MAXREDADH over
+/* docs/etcs.md 4.3 / 4.5: reduced adhesion caps A_brake_safe at A_MAXREDADH over
  * from .. to + L; the inhibited combination applies from its start on. */
 static void adhesion_and_inhibition_are_location_terms(void **state)
 {

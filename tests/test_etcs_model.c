@@ -1,5 +1,5 @@
 /* Step functions and national-value defaults of the ETCS data model
- * (lib/etcs/model.c; shared/docs/ETCS.md sections 0 and 11.2, SUBSET-026
+ * (lib/etcs/model.c; docs/etcs.md sections 0 and 11.2, SUBSET-026
  * A.3.2). */
 #include <stdarg.h>
 #include <stddef.h>
@@ -26,7 +26,7 @@ static const bc_step_fn three = {
 static void step_first_entry_holds_at_zero_and_below(void **state)
 {
     (void)state;
-    /* ETCS.md 0: X_0 for 0 <= V <= V_1; negative x takes X_0 (model.h) */
+    /* docs/etcs.md 0: X_0 for 0 <= V <= V_1; negative x takes X_0 (model.h) */
     assert_near(bc_step_fn_eval(&three, 0.0), 1.0, 0.0);
     assert_near(bc_step_fn_eval(&three, -0.0), 1.0, 0.0);
     assert_near(bc_step_fn_eval(&three, -5.0), 1.0, 0.0);
@@ -37,7 +37,7 @@ static void step_first_entry_holds_at_zero_and_below(void **state)
 static void step_boundary_belongs_to_the_lower_entry(void **state)
 {
     (void)state;
-    /* ETCS.md 0: X_k for V_k < V <= V_k+1 */
+    /* docs/etcs.md 0: X_k for V_k < V <= V_k+1 */
     assert_near(bc_step_fn_eval(&three, 10.0), 1.0, 0.0);
     assert_near(bc_step_fn_eval(&three, nextafter(10.0, INFINITY)), 2.0, 0.0);
     assert_near(bc_step_fn_eval(&three, 15.0), 2.0, 0.0);
@@ -48,7 +48,7 @@ static void step_boundary_belongs_to_the_lower_entry(void **state)
 static void step_last_entry_is_open_ended(void **state)
 {
     (void)state;
-    /* ETCS.md 0: X_n for V > V_n */
+    /* docs/etcs.md 0: X_n for V > V_n */
     assert_near(bc_step_fn_eval(&three, 1e9), 3.0, 0.0);
     assert_near(bc_step_fn_eval(&three, INFINITY), 3.0, 0.0);
 }
@@ -56,7 +56,7 @@ static void step_last_entry_is_open_ended(void **state)
 static void step_single_entry_holds_everywhere(void **state)
 {
     (void)state;
-    /* model.h: n >= 1; a default Kv_int of 0.7 for every speed (ETCS.md 11.2) */
+    /* model.h: n >= 1; a default Kv_int of 0.7 for every speed (docs/etcs.md 11.2) */
     bc_step_fn one = {.n = 1, .from = {0.0}, .value = {0.7}};
     assert_near(bc_step_fn_eval(&one, -1.0), 0.7, 0.0);
     assert_near(bc_step_fn_eval(&one, 0.0), 0.7, 0.0);
@@ -66,7 +66,7 @@ static void step_single_entry_holds_everywhere(void **state)
 static void step_full_table_reaches_every_entry(void **state)
 {
     (void)state;
-    /* ETCS.md 1.2: up to 7 steps; entry k at the midpoint of its interval,
+    /* docs/etcs.md 1.2: up to 7 steps; entry k at the midpoint of its interval,
      * the last beyond its start */
     bc_step_fn f = {.n = BC_ETCS_MAX_STEPS};
     for (int k = 0; k < BC_ETCS_MAX_STEPS; k++) {
@@ -81,7 +81,7 @@ static void step_full_table_reaches_every_entry(void **state)
 static void step_speed_keys_hit_by_the_same_conversion(void **state)
 {
     (void)state;
-    /* ETCS.md 12 item 1: a key stored as bc_kmh_to_mps(150) and a grid speed
+    /* docs/etcs.md 12 item 1: a key stored as bc_kmh_to_mps(150) and a grid speed
      * of 150 km/h converted the same way meet exactly: the lower entry */
     bc_step_fn f = {.n = 2, .from = {0.0, bc_kmh_to_mps(150.0)}, .value = {0.6171, 0.5915}};
     assert_near(bc_step_fn_eval(&f, bc_kmh_to_mps(150.0)), 0.6171, 0.0);
@@ -94,7 +94,7 @@ static void national_values_default_are_those_of_a_3_2(void **state)
     bc_national_values nv;
     memset(&nv, 0xff, sizeof nv); /* every field overwritten */
     bc_national_values_default(&nv);
-    /* ETCS.md 11.2 defaults (exact) */
+    /* docs/etcs.md 11.2 defaults (exact) */
     assert_true(nv.q_nvsbtsmperm);
     assert_false(nv.q_nvemrrls);
     assert_false(nv.q_nvguiperm);

@@ -1,4 +1,4 @@
-/* Empirical stopping-distance formulas (lib/physics/formula.c, MODEL.md
+/* Empirical stopping-distance formulas (lib/physics/formula.c, docs/model.md
  * section 6, readings in docs/formulas.md). */
 #include <stdarg.h>
 #include <stddef.h>

@@ -1,6 +1,6 @@
 /* Unit tests of lib/physics/friction.c: bound names, the cast-iron law, the
  * regression fit with its confidence and prediction intervals, the
- * published interval table (KORAIL, ../shared/reference/korail-freight.md)
+ * published interval table (KORAIL, tests/data/reference/korail-freight.md)
  * and the law-level speed / pressure factors. Every tolerance is stated
  * with the source of the expected value. */
 #include <stdarg.h>
@@ -56,7 +56,7 @@ static void bound_from_unknown_name_is_einval_and_leaves_output(void **state)
 static void cast_iron_default_is_ade19_identification(void **state)
 {
     (void)state;
-    /* MODEL.md section 4; exact decimal constants, tolerance 0. */
+    /* docs/model.md section 4; exact decimal constants, tolerance 0. */
     const bc_cast_iron c = bc_cast_iron_default();
     assert_true(c.k1 == 0.6);
     assert_true(c.k2_s_per_m == 0.01);
@@ -112,7 +112,7 @@ static void cast_iron_limits_and_clamping(void **state)
     assert_true(bc_cast_iron_pressure_factor(&c, 1.0) > bc_cast_iron_pressure_factor(&c, 4.0));
 }
 
-/* s_mu multiplies every value (MODEL.md section 4: ~0.9 for hot shoes):
+/* s_mu multiplies every value (docs/model.md section 4: ~0.9 for hot shoes):
  * mu(scale 0.9) = 0.9 * mu(scale 1) = 0.278813906048685685 at the hand
  * calculation point (mpmath); tolerance 1e-15. The pressure factor does not
  * depend on the scale (tolerance 0). */

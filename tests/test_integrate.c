@@ -115,7 +115,7 @@ static void last_step_is_cut_to_an_exact_stop(void **state)
     free(t);
 }
 
-/* Uphill gradient adds M g i / 1000 to the retarding force (MODEL.md
+/* Uphill gradient adds M g i / 1000 to the retarding force (docs/model.md
  * section 1): closed form with a = (F + M g i/1000) / M once braked. */
 static void uphill_gradient_adds_weight_component(void **state)
 {
@@ -165,7 +165,7 @@ static void invalid_configuration_is_rejected(void **state)
     free(t);
 }
 
-/* A railcar like the ADE 19 (shared/reference/ade19-railcar.md): lumped
+/* A railcar like the ADE 19 (tests/data/reference/ade19-railcar.md): lumped
  * gain, approach pressure, cast-iron shoes, Davis resistance, Italian
  * adhesion. */
 static bc_train *railcar(void)
@@ -203,7 +203,7 @@ static bc_train *railcar(void)
 
 /* A locomotive and n wagons with position-dependent exponential cylinders
  * and a mean-by-initial-speed friction table, like the KORAIL train
- * (shared/reference/korail-freight.md). */
+ * (tests/data/reference/korail-freight.md). */
 static bc_train *freight(int n_wagons)
 {
     bc_train *t = calloc(1, sizeof *t);
@@ -270,7 +270,7 @@ static double stop_distance(const bc_train *t, bc_stop_config *c, double v0_mps)
     return r.stop_distance_m;
 }
 
-/* MODEL.md section 1: 1 ms and 10 ms differ by less than 0.1 % in stopping
+/* docs/model.md section 1: 1 ms and 10 ms differ by less than 0.1 % in stopping
  * distance, for a single vehicle and for a long train. */
 static void stop_distance_converges_in_dt(void **state)
 {
@@ -386,7 +386,7 @@ static int track_pressure(void *user, const bc_trace_sample *s)
     return 0;
 }
 
-/* Service demand d gives the pipe fraction d of full service (MODEL.md
+/* Service demand d gives the pipe fraction d of full service (docs/model.md
  * section 3: x = (5 - p_bp)/(5 - 3.5), p_bp = 5 - 1.5 d); the tail's cylinder
  * starts after the command has travelled the pipe. */
 static void service_demand_and_pipe_delay_shape_the_cylinders(void **state)

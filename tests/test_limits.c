@@ -1,6 +1,6 @@
 /* Supervision limits, release speed and existence rules
- * (lib/etcs/limits.c; ETCS.md 7, 8; SCENARIO.md 8). Expected values: the
- * worked example of ETCS.md 7.7 and the check values of ETCS.md 13 (ERA
+ * (lib/etcs/limits.c; docs/etcs.md 7, 8; docs/scenario.md 8). Expected values: the
+ * worked example of docs/etcs.md 7.7 and the check values of docs/etcs.md 13 (ERA
  * tool v3.0, rounded to 0.01 m: tolerance 0.006 m for the lambda case whose
  * integration the example states exactly, 0.03 m for the gamma case per the
  * reference README), the reference CSVs, and hand calculations given in the
@@ -25,7 +25,7 @@
 #include "physics/units.h"
 
 #define KMH(v) bc_kmh_to_mps(v)
-#define ERA_LAMBDA_M 0.006 /* ETCS.md 7.7 figures, 0.01 m rounding */
+#define ERA_LAMBDA_M 0.006 /* docs/etcs.md 7.7 figures, 0.01 m rounding */
 #define ERA_GAMMA_M 0.03   /* reference README: exact arcs within 0.03 m */
 
 static bc_scenario *load_case(const char *name)
@@ -57,7 +57,7 @@ static bc_limits_row row_at(const bc_limits_prep *p, double v_kmh, double a)
     return r;
 }
 
-/* ETCS.md 7.7 worked example, Lambda PasInP 100 % at 100 km/h (3.3.0):
+/* docs/etcs.md 7.7 worked example, Lambda PasInP 100 % at 100 km/h (3.3.0):
  * EBD 467.07; T_be 10.63 s, no SB command: T_bs1 = T_bs2 = 0;
  * EBI = SBI2 = FLOI = 762.35; W 817.91; P 873.46; T_indication = 14.72 s;
  * I 1282.35. */
@@ -82,7 +82,7 @@ static void worked_example_lambda_pasinp_100(void **state)
     assert_near(r.t_indication_s, 14.72, 1e-12);
     assert_near(r.i_m, 1282.35, ERA_LAMBDA_M);
     assert_near(r.a_safe_mps2, 0.826, 1e-12);
-    /* RSM start = FLOI(30 km/h) = EBI(30) = 130.62 (ETCS.md 13) */
+    /* RSM start = FLOI(30 km/h) = EBI(30) = 130.62 (docs/etcs.md 13) */
     assert_true(p->has_release);
     assert_near(bc_mps_to_kmh(p->v_release_mps), 30.0, 1e-9);
     assert_near(p->d_rsm_m, 130.62, ERA_LAMBDA_M);
@@ -90,7 +90,7 @@ static void worked_example_lambda_pasinp_100(void **state)
     free(sc);
 }
 
-/* ETCS.md 7.7: in 4.0.0 T_indication gains T_driver: I = 873.46 +
+/* docs/etcs.md 7.7: in 4.0.0 T_indication gains T_driver: I = 873.46 +
  * 27.778 * 18.72 = 1393.46 m; everything else unchanged. */
 static void baseline_4_0_0_indication_adds_t_driver(void **state)
 {
@@ -113,7 +113,7 @@ static void baseline_4_0_0_indication_adds_t_driver(void **state)
     free(sc);
 }
 
-/* ETCS.md 13, Gamma FrInP (ERA tool v3.0). */
+/* docs/etcs.md 13, Gamma FrInP (ERA tool v3.0). */
 static void gamma_frinp_check_values(void **state)
 {
     (void)state;
@@ -139,7 +139,7 @@ static void gamma_frinp_check_values(void **state)
     free(sc);
 }
 
-/* SCENARIO.md 8.2 and ETCS.md 12 items 9-10: nothing below the release
+/* docs/scenario.md 8.2 and docs/etcs.md 12 items 9-10: nothing below the release
  * speed, SBI1 inside the RSM area does not exist, ceilings at 171.25 (EBI),
  * 167.75 (SBI, FLOI), 165 (W), 160 (P, I) for V_MRSP = 160 km/h. */
 static void existence_rules_follow_release_and_ceilings(void **state)
@@ -179,7 +179,7 @@ static void existence_rules_follow_release_and_ceilings(void **state)
     free(sc);
 }
 
-/* ETCS.md 7.4 with SB command (Passenger P 600 m: T_bs = 15.6 s): SBI2 =
+/* docs/etcs.md 7.4 with SB command (Passenger P 600 m: T_bs = 15.6 s): SBI2 =
  * EBI + v T_bs; the EBI is clipped to the RSM start 243.21 (reference CSV
  * lambda-pasinp-sbinterface, 35 km/h). */
 static void sb_command_splits_sbi_and_clips_ebi(void **state)
@@ -198,7 +198,7 @@ static void sb_command_splits_sbi_and_clips_ebi(void **state)
     free(sc);
 }
 
-/* ETCS.md 7.2: T_traction = T_traction_cut_off without TCO interface,
+/* docs/etcs.md 7.2: T_traction = T_traction_cut_off without TCO interface,
  * max(T_tco - (T_warning + T_bs2), 0) with it; T_berem = T_be - T_traction;
  * A_est: V_delta1 = A_est1 T_traction, V_delta2 = min(A, 0.4) T_berem. */
 static void traction_cut_off_and_a_est_terms(void **state)
@@ -225,7 +225,7 @@ static void traction_cut_off_and_a_est_terms(void **state)
     free(sc);
 }
 
-/* ETCS.md 7.1: without inhibition V_delta0 = f41(V) (3.489 km/h at 100). */
+/* docs/etcs.md 7.1: without inhibition V_delta0 = f41(V) (3.489 km/h at 100). */
 static void speed_inaccuracy_moves_ebi(void **state)
 {
     (void)state;
@@ -246,7 +246,7 @@ static void speed_inaccuracy_moves_ebi(void **state)
     free(sc);
 }
 
-/* ETCS.md 8 / SCENARIO.md 8.1: a release speed above the lowest MRSP
+/* docs/etcs.md 8 / docs/scenario.md 8.1: a release speed above the lowest MRSP
  * between the RSM start (minus over) and the EOA is lowered to it; the
  * national value V_NVREL. */
 static void release_speed_lowered_and_national(void **state)
@@ -271,7 +271,7 @@ static void release_speed_lowered_and_national(void **state)
     free(sc);
 }
 
-/* ETCS.md 8: the on-board release speed satisfies V = V_EBD(x) - V_delta0
+/* docs/etcs.md 8: the on-board release speed satisfies V = V_EBD(x) - V_delta0
  * within 1 km/h with x = d_tripEOA + alpha T41 (V + V_delta0) + D_bec <= SvL.
  * Level 1, antenna 5 m, LRBG at 0 with Q_LOCACC 12 m, EOA 7000, SvL 7200,
  * inhibited V_delta0: d_tripEOA = 7000 + 5 + (24 + 10 + 700) = 7739 > SvL:
@@ -305,7 +305,7 @@ static void onboard_release_speed_is_the_fixed_point(void **state)
     free(sc);
 }
 
-/* SCENARIO.md 8.2 for an LOA (40 km/h at 7000 m, cmt build-up times): EBI
+/* docs/scenario.md 8.2 for an LOA (40 km/h at 7000 m, cmt build-up times): EBI
  * only above 47.5, FLOI above 45.5, W above 44, P / I above 40 km/h; the
  * EBD passes R at 47.5 km/h. */
 static void loa_limits_exist_above_target_margins(void **state)
@@ -317,7 +317,7 @@ static void loa_limits_exist_above_target_margins(void **state)
     sc->track.target.speed_mps = KMH(40);
     sc->track.release.kind = BC_RELEASE_NONE;
     bc_limits_prep *p = prepare(sc, 200, 0);
-    assert_near(p->ctx.comb[0].t_be_s, 12.756, 1e-9); /* cmt, ETCS.md 2.3 */
+    assert_near(p->ctx.comb[0].t_be_s, 12.756, 1e-9); /* cmt, docs/etcs.md 2.3 */
     bc_limits_row r = row_at(p, 47.5, 0);
     assert_near(r.ebd_m, 0.0, 1e-9);
     assert_true(isnan(r.ebi_m));
@@ -341,7 +341,7 @@ static void loa_limits_exist_above_target_margins(void **state)
     free(sc);
 }
 
-/* ETCS.md 7.6: with Q_NVGUIPERM the GUI (foot at the EOA, A_normal_service
+/* docs/etcs.md 7.6: with Q_NVGUIPERM the GUI (foot at the EOA, A_normal_service
  * 0.3 m/s^2, flat) moves P in rear: P = max(FLOI + v T_driver, GUI). */
 static void guidance_curve_moves_p(void **state)
 {
@@ -383,7 +383,7 @@ static void current_state_row_matches_eval(void **state)
     free(sc);
 }
 
-/* A deceleration <= 0 is reported by the preparation (ETCS.md 12 item 13). */
+/* A deceleration <= 0 is reported by the preparation (docs/etcs.md 12 item 13). */
 static void non_positive_deceleration_fails_preparation(void **state)
 {
     (void)state;
@@ -398,11 +398,11 @@ static void non_positive_deceleration_fails_preparation(void **state)
     free(sc);
 }
 
-/* ETCS.md 7.8, d_P(V_target) of an LOA (40 km/h at 7000 m) on the flat
+/* docs/etcs.md 7.8, d_P(V_target) of an LOA (40 km/h at 7000 m) on the flat
  * Lambda PasInP 100 % train (700 m, A_safe = 0.826 m/s^2 below V_lim =
- * 120.9 km/h, ETCS.md 2.2; cmt build-up T_be 12.756 s, T_bs 22.08 s,
- * ETCS.md 2.3; reaction times 1.42 / 1.06 s, ETCS.md 2.3; T_driver 4 s).
- * The EBD passes R at 47.5 km/h (dV_ebi(40) = 7.5, ETCS.md 6), so by hand
+ * 120.9 km/h, docs/etcs.md 2.2; cmt build-up T_be 12.756 s, T_bs 22.08 s,
+ * docs/etcs.md 2.3; reaction times 1.42 / 1.06 s, docs/etcs.md 2.3; T_driver 4 s).
+ * The EBD passes R at 47.5 km/h (dV_ebi(40) = 7.5, docs/etcs.md 6), so by hand
  * d_EBD(V) = 7000 + (v47.5^2 - v^2) / (2 x 0.826), d_EBD(40) = 7030.6517,
  * and d_P = d_EBD(Vt + Vd0t) - (Vt + Vd0t)(T_berem_min + T_traction_max)
  * - Vt (T_driver + T_bs_foot), Vt = 11.1111 m/s:
@@ -415,7 +415,7 @@ static void non_positive_deceleration_fails_preparation(void **state)
  *                                - Vt 26.08                            = 6725.0961
  *   F as E, f 0.5:               T_bs2 = 11.04                         = 6847.7628
  *   G as E, f 0 (locked):        T_bs2 = 2 s                           = 6948.2072
- *   H as A, V_delta0 = f41(40) = 2.2128 km/h (ETCS.md 7.1):
+ *   H as A, V_delta0 = f41(40) = 2.2128 km/h (docs/etcs.md 7.1):
  *     d_EBD(42.2128) - (Vt + Vd0) 12.756 - Vt 4                        = 6828.1364
  * Exact arcs: 1e-6 m. */
 typedef struct p_target_case {
@@ -479,12 +479,12 @@ static void p_at_target_speed_follows_7_8(void **state)
     free(sc);
 }
 
-/* A.3.10 factor on T_bs (ETCS.md 7.4, 10), Lambda PasInP SB interface
- * (600 m: T_bs 15.6 s, ETCS.md 2.3) with SB feedback, at 35 km/h:
+/* A.3.10 factor on T_bs (docs/etcs.md 7.4, 10), Lambda PasInP SB interface
+ * (600 m: T_bs 15.6 s, docs/etcs.md 2.3) with SB feedback, at 35 km/h:
  * T_bs1 = 15.6 f, T_bs2 = max(15.6 f, 2 s), SBI2* = EBI* + v T_bs2,
  * SBI1* = SBD + v T_bs1 (hand, 1e-9); the EBI (no TCO interface: it does
- * not depend on T_bs2, ETCS.md 7.2) and the I limit with T_indication
- * (ETCS.md 7.7: the feedback is ignored for I) are those of f = 1 exactly;
+ * not depend on T_bs2, docs/etcs.md 7.2) and the I limit with T_indication
+ * (docs/etcs.md 7.7: the feedback is ignored for I) are those of f = 1 exactly;
  * f = 1 is bc_limits_eval bit for bit. Without feedback the factor is
  * ignored. */
 static void feedback_factor_scales_t_bs_but_not_i(void **state)

@@ -1,6 +1,6 @@
 /* Ceiling margins, SUBSET-041 speed accuracy and gradient acceleration
  * (lib/etcs/margins.c; SUBSET-026 3.13.9.2, 3.13.4, A.3.1; SUBSET-041
- * 5.3.1.2; shared/docs/ETCS.md sections 3, 6, 7.1, 11.1). */
+ * 5.3.1.2; docs/etcs.md sections 3, 6, 7.1, 11.1). */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -36,7 +36,7 @@ static double warning_kmh(double v_kmh)
 static void margins_match_the_check_values_at_160_and_125_kmh(void **state)
 {
     (void)state;
-    /* ETCS.md 6 check values */
+    /* docs/etcs.md 6 check values */
     assert_near(ebi_kmh(160.0), 11.25, TOL_KMH);
     assert_near(sbi_kmh(160.0), 7.75, TOL_KMH);
     assert_near(warning_kmh(160.0), 5.0, TOL_KMH);
@@ -48,7 +48,7 @@ static void margins_match_the_check_values_at_160_and_125_kmh(void **state)
 static void margins_are_minimal_at_or_below_110_kmh(void **state)
 {
     (void)state;
-    /* ETCS.md 6: at or below V_x_min = 110 km/h, dV_x_min */
+    /* docs/etcs.md 6: at or below V_x_min = 110 km/h, dV_x_min */
     static const double speeds_kmh[] = {-5.0, 0.0, 30.0, 109.9, 110.0};
     for (size_t i = 0; i < sizeof speeds_kmh / sizeof speeds_kmh[0]; i++) {
         assert_near(ebi_kmh(speeds_kmh[i]), 7.5, TOL_KMH);
@@ -60,7 +60,7 @@ static void margins_are_minimal_at_or_below_110_kmh(void **state)
 static void margins_rise_with_their_slope_above_110_kmh(void **state)
 {
     (void)state;
-    /* ETCS.md 6, hand values at 111 km/h: C_ebi = 7.5/100, C_sbi = 4.5/100,
+    /* docs/etcs.md 6, hand values at 111 km/h: C_ebi = 7.5/100, C_sbi = 4.5/100,
      * C_warning = 1/30: 7.575, 5.545, 4.0333333333 (exact to 10 decimals) */
     assert_near(ebi_kmh(111.0), 7.575, TOL_KMH);
     assert_near(sbi_kmh(111.0), 5.545, TOL_KMH);
@@ -70,7 +70,7 @@ static void margins_rise_with_their_slope_above_110_kmh(void **state)
 static void margins_are_capped_at_their_maximum(void **state)
 {
     (void)state;
-    /* ETCS.md 6: dV_x_max reached at V_x_max (210 / 210 / 140 km/h) and kept */
+    /* docs/etcs.md 6: dV_x_max reached at V_x_max (210 / 210 / 140 km/h) and kept */
     assert_near(ebi_kmh(210.0), 15.0, TOL_KMH);
     assert_near(sbi_kmh(210.0), 10.0, TOL_KMH);
     assert_near(warning_kmh(140.0), 5.0, TOL_KMH);
@@ -90,7 +90,7 @@ static double f41_kmh(double v_kmh)
 static void f41_matches_the_check_values(void **state)
 {
     (void)state;
-    /* ETCS.md 7.1, printed with 3 decimals */
+    /* docs/etcs.md 7.1, printed with 3 decimals */
     assert_near(f41_kmh(100.0), 3.489, 5e-4);
     assert_near(f41_kmh(160.0), 4.766, 5e-4);
     /* hand: 2 + 700/470 = 3.4893617, 2 + 1300/470 = 4.7659574 (7 decimals) */
@@ -101,7 +101,7 @@ static void f41_matches_the_check_values(void **state)
 static void f41_is_2_kmh_up_to_30_and_12_kmh_from_500(void **state)
 {
     (void)state;
-    /* SUBSET-041 5.3.1.2 (ETCS.md 7.1), exact values; 1e-9 km/h for the
+    /* SUBSET-041 5.3.1.2 (docs/etcs.md 7.1), exact values; 1e-9 km/h for the
      * unit round trip */
     assert_near(f41_kmh(0.0), 2.0, TOL_KMH);
     assert_near(f41_kmh(30.0), 2.0, TOL_KMH);
@@ -117,7 +117,7 @@ static void f41_is_2_kmh_up_to_30_and_12_kmh_from_500(void **state)
 static void gradient_accel_matches_the_check_table(void **state)
 {
     (void)state;
-    /* ETCS.md 3 check table, printed with 7 decimals */
+    /* docs/etcs.md 3 check table, printed with 7 decimals */
     assert_near(bc_gradient_accel_mps2(-2.0, NAN), -0.0192353, 5e-8);
     assert_near(bc_gradient_accel_mps2(-1.0, NAN), -0.0096176, 5e-8);
     assert_near(bc_gradient_accel_mps2(2.0, NAN), 0.0170609, 5e-8);
@@ -129,7 +129,7 @@ static void gradient_accel_matches_the_check_table(void **state)
 static void gradient_accel_unknown_mass_takes_15_uphill_2_downhill(void **state)
 {
     (void)state;
-    /* ETCS.md 3, hand values with g = 9.81: +1 per mille 9.81/1150, -1 per
+    /* docs/etcs.md 3, hand values with g = 9.81: +1 per mille 9.81/1150, -1 per
      * mille -9.81/1020 (double rounding only: 1e-15) */
     assert_near(bc_gradient_accel_mps2(1.0, NAN), 9.81 / 1150.0, 1e-15);
     assert_near(bc_gradient_accel_mps2(-1.0, NAN), -9.81 / 1020.0, 1e-15);
@@ -143,7 +143,7 @@ static void gradient_accel_unknown_mass_takes_15_uphill_2_downhill(void **state)
 static void gradient_accel_changes_a_unit_brake_as_in_the_examples(void **state)
 {
     (void)state;
-    /* ETCS.md 3: 1.0 m/s^2 becomes 0.9808 / 0.9904 / 1.0171 (4 decimals) */
+    /* docs/etcs.md 3: 1.0 m/s^2 becomes 0.9808 / 0.9904 / 1.0171 (4 decimals) */
     assert_near(1.0 + bc_gradient_accel_mps2(-2.0, NAN), 0.9808, 5e-5);
     assert_near(1.0 + bc_gradient_accel_mps2(-1.0, NAN), 0.9904, 5e-5);
     assert_near(1.0 + bc_gradient_accel_mps2(2.0, NAN), 1.0171, 5e-5);
@@ -152,7 +152,7 @@ static void gradient_accel_changes_a_unit_brake_as_in_the_examples(void **state)
 static void fixed_values_are_those_of_a_3_1(void **state)
 {
     (void)state;
-    /* ETCS.md 11.1 (exact) and 3 (g = 9.81) */
+    /* docs/etcs.md 11.1 (exact) and 3 (g = 9.81) */
     assert_near(BC_T_WARNING_S, 2.0, 0.0);
     assert_near(BC_T_DRIVER_S, 4.0, 0.0);
     assert_near(BC_T_BS2_LOCKED_S, 2.0, 0.0);

@@ -1,4 +1,4 @@
-/* Measured-run CSV v1 reader (lib/io/measured_csv.c) against FORMATS.md
+/* Measured-run CSV v1 reader (lib/io/measured_csv.c) against docs/formats.md
  * section 1: metadata, free column order, unknown columns, empty cells, and
  * every rejection the format demands, with file and line. Expected numbers
  * are the text of the inputs (strtod of a short decimal is exact to the

@@ -1,5 +1,5 @@
 /* Monte Carlo of stopping distances (lib/montecarlo/montecarlo.h): thread-count
- * independence, seeds, the KORAIL campaign (shared/reference/korail-freight.md:
+ * independence, seeds, the KORAIL campaign (tests/data/reference/korail-freight.md:
  * ten emergency stops from 120 km/h, mean 754.9 m, sd 38.25 m) with every
  * source sampled, argument checks. BC_MC_TEST_RUNS overrides the KORAIL run count (the sanitizer
  * build uses fewer). */

@@ -5,7 +5,7 @@
  * and the derived curve holds over twenty derivation seeds at 99.9 %
  * (friction only, checked by importance sampling on new streams).
  * Trains: KORAIL 7600 + 2 flat wagons (sim-feeds/trains, from
- * shared/reference/korail-freight.md), ADE 19 (shared/reference/
+ * tests/data/reference/korail-freight.md), ADE 19 (tests/data/reference/
  * ade19-railcar.md). */
 #include <errno.h>
 #include <math.h>

@@ -154,7 +154,7 @@ static void steady_cycle_allocates_nothing(void **state)
  * TrainData): the next cycle reports curves_changed and gives, bit for bit,
  * the limits an onboard started with that train gives; switching back restores
  * the first train's outputs. Exact equality: both run the same code on the
- * same inputs (ARCHITECTURE.md determinism). */
+ * same inputs (docs/architecture.md determinism). */
 static void new_train_data_apply_at_the_next_cycle_as_if_started_with_them(void **state)
 {
     (void)state;
@@ -221,7 +221,7 @@ static void cycles_applying_train_data_allocate_nothing(void **state)
     free(ob);
 }
 
-/* Same inputs, bit-identical outputs (ARCHITECTURE.md invariants). */
+/* Same inputs, bit-identical outputs (docs/architecture.md invariants). */
 static void cycles_are_deterministic(void **state)
 {
     (void)state;
@@ -237,24 +237,24 @@ static void cycles_are_deterministic(void **state)
     free(b);
 }
 
-/* ETCS.md 9, MRDT masking, on Lambda PasInP 100 % (3.3.0, V_delta0
+/* docs/etcs.md 9, MRDT masking, on Lambda PasInP 100 % (3.3.0, V_delta0
  * inhibited, no SB, A_safe 0.826 m/s^2 flat) with the MRSP 160 km/h from 0
  * and 100 km/h from 5000 m and the EOA = SvL at X, at 105 km/h, over 0. By
- * hand (ETCS.md 6, 7, 2.3; cmt for the MRSP target: T_be 12.756 s, T_bs
+ * hand (docs/etcs.md 6, 7, 2.3; cmt for the MRSP target: T_be 12.756 s, T_bs
  * 22.08 s, T_indication 0.8 x 22.08 = 17.664 s; cm0 for the EOA/SvL: T_be
  * 10.63 s, T_indication 14.72 s):
  *  - I of the 100 km/h target at 105 km/h: EBD -24.813 (it passes 5000 at
  *    107.5 km/h), + v (12.756 + 4 + 17.664): at 4020.897 m;
- *  - its P at its target speed (ETCS.md 7.8): 5000 + 72.704 - 27.778 x
+ *  - its P at its target speed (docs/etcs.md 7.8): 5000 + 72.704 - 27.778 x
  *    (12.756 + 4) = 4607.244 m;
- *  - the SvL's I at 100 km/h (ETCS.md 7.7 check value 1282.35 before X):
+ *  - the SvL's I at 100 km/h (docs/etcs.md 7.7 check value 1282.35 before X):
  *    X - 1282.351; at 105 km/h X - 1370.990.
  * X = 5800: the SvL's I at 100 km/h (4517.649) lies in rear of 4607.244,
  * so from 4020.897 on (its own I at 105 km/h is at 4429.010) the EOA/SvL
  * masks the MRSP target and is the MRDT; target distance min(X - destfront,
- * X - dmaxsafefront) (ETCS.md 9). X = 6500: not masked (5217.649 > 4607.244):
+ * X - dmaxsafefront) (docs/etcs.md 9). X = 6500: not masked (5217.649 > 4607.244):
  * the MRSP target is the MRDT with target distance d_P(V_target) -
- * dmaxsafefront = 4607.244 - front (ETCS.md 9). Before 4020.897: CSM. */
+ * dmaxsafefront = 4607.244 - front (docs/etcs.md 9). Before 4020.897: CSM. */
 typedef struct mask_case {
     const char *name;
     double x_m, front_m;
@@ -298,7 +298,7 @@ static void mrdt_masking_at_the_candidate_target_speed(void **state)
     }
 }
 
-/* ETCS.md 9: the MRDT stays until it is removed. Passing the MRSP target
+/* docs/etcs.md 9: the MRDT stays until it is removed. Passing the MRSP target
  * in front of it (160 -> 120 km/h at 3000 m) renumbers the onboard's
  * targets, but the EOA/SvL keeps its identity: same MRDT id, no Table 16
  * [3] (MRDT removed). At 110 km/h (Lambda PasInP 100 %, EOA 3800 m) the
@@ -327,7 +327,7 @@ static void mrdt_keeps_its_identity_when_a_target_in_front_is_passed(void **stat
     assert_true(ob->sup.has_mrdt);
     assert_int_equal(ob->sup.mrdt_id, id);
     /* the same movement authority again keeps the ids; a new one (the EOA
-     * and SvL 10 m further) brings new ids (ETCS.md 9, Table 16) */
+     * and SvL 10 m further) brings new ids (docs/etcs.md 9, Table 16) */
     assert_int_equal(bc_onboard_set_track(ob, &sc.track), 0);
     in = at(1.0, 3020.0, bc_kmh_to_mps(110.0));
     assert_int_equal(bc_onboard_cycle(ob, &in, &o), 0);
@@ -361,7 +361,7 @@ static bc_onboard_inputs with_pipe(bc_onboard_inputs in, double p_kpa)
     return in;
 }
 
-/* A.3.10 in the cycle (ETCS.md 10), at a constant 100 km/h from 5000 m
+/* A.3.10 in the cycle (docs/etcs.md 10), at a constant 100 km/h from 5000 m
  * towards the EOA at 7000 m, 0.1 s cycles. p0 = 500 kPa is found at t = 3 s
  * (stable for 3 s); p = 500 is FULL (factor 1: the cycle equals a twin
  * without pressure bit for bit). Once in TSM the pipe drops to 470 kPa:
@@ -407,7 +407,7 @@ static void feedback_locks_the_display_and_moves_the_limits(void **state)
                 assert_true(o.v_permitted_mps == prev.v_permitted_mps);
                 assert_true(o.v_sbi_mps == prev.v_sbi_mps);
                 /* the EOA/SvL's target distance does not depend on T_bs
-                 * (ETCS.md 9): it falls below the held value at once and
+                 * (docs/etcs.md 9): it falls below the held value at once and
                  * unlocks in the same cycle */
                 assert_true(o.target_distance_m == t.target_distance_m);
             }
@@ -457,7 +457,7 @@ static void feedback_cycles_allocate_nothing(void **state)
     free(ob);
 }
 
-/* ETCS.md 9, train trip condition on Lambda PasInP 100 % (EOA 7000 m,
+/* docs/etcs.md 9, train trip condition on Lambda PasInP 100 % (EOA 7000 m,
  * antenna offset 5 m): level 1 when the min safe antenna position
  * front - under - 5 passes the EOA, level 2 when front - under does; an
  * LOA (40 km/h at 7000 m) likewise. Locations by hand from those sums
@@ -508,7 +508,7 @@ static void train_trip_condition_by_level(void **state)
     }
 }
 
-/* The trip status (ETCS.md 9) holds the emergency brake until standstill
+/* The trip status (docs/etcs.md 9) holds the emergency brake until standstill
  * and acknowledgement: an acknowledgement while moving, or standstill
  * without one, does not end it; stale odometry keeps it; once ended it is
  * not set again while the condition still holds (an event), but a new

@@ -1,5 +1,5 @@
 /* Brake pipe (lib/physics/pipe.c): propagation and the pipe-to-cylinder
- * mapping of MODEL.md section 3. Hand-computed expectations. */
+ * mapping of docs/model.md section 3. Hand-computed expectations. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>

@@ -83,7 +83,7 @@ static void sim_clock_wall_is_base_plus_now(void **state)
 {
     (void)state;
     struct bc_clock clk;
-    const int64_t base = INT64_C(1436509052249713000); /* FORMATS.md example stamp */
+    const int64_t base = INT64_C(1436509052249713000); /* docs/formats.md example stamp */
     bc_clock_init_simulated(&clk, 0, base);
     assert_int_equal(bc_clock_wall_ns(&clk), base);
     assert_int_equal(bc_clock_sleep_until_ns(&clk, 42 * BC_NS_PER_MS), 0);

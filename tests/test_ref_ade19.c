@@ -1,5 +1,5 @@
 /* The ADE 19 railcar model (sim-feeds/trains/ade19.json) against its
- * published braking tests, shared/reference/ade19-railcar.md. */
+ * published braking tests, tests/data/reference/ade19-railcar.md. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -111,7 +111,7 @@ static void coasting_deceleration_matches_measurement(void **state)
     free(t);
 }
 
-/* MODEL.md section 1 on the shipped file: 1 ms vs 10 ms within 0.1 %. */
+/* docs/model.md section 1 on the shipped file: 1 ms vs 10 ms within 0.1 %. */
 static void shipped_railcar_converges_in_dt(void **state)
 {
     (void)state;

@@ -1,5 +1,5 @@
 /* The KORAIL freight train model (sim-feeds/trains/korail-7600-20flat.json)
- * against its published emergency tests, shared/reference/korail-freight.md. */
+ * against its published emergency tests, tests/data/reference/korail-freight.md. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -84,7 +84,7 @@ static void fiftieth_wagon_engages_five_seconds_after_the_first(void **state)
     free(t);
 }
 
-/* MODEL.md section 1: 1 ms vs 10 ms within 0.1 % for the long train. */
+/* docs/model.md section 1: 1 ms vs 10 ms within 0.1 % for the long train. */
 static void freight_stop_converges_in_dt(void **state)
 {
     (void)state;

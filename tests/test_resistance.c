@@ -1,5 +1,5 @@
 /* Running, gradient and curve resistance (lib/physics/resistance.c,
- * MODEL.md section 1). */
+ * docs/model.md section 1). */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -76,7 +76,7 @@ static void curve_force_is_zero_on_straight_track(void **state)
     assert_near(bc_curve_force_n(ade19_mass_kg, INFINITY), 0.0, 0.0);
 }
 
-/* ADE 19 coasting check (MODEL.md section 1, reference/ade19-railcar.md).
+/* ADE 19 coasting check (docs/model.md section 1, reference/ade19-railcar.md).
  * Hand at 50 km/h = 13.8889 m/s:
  *   R = 1095 + 1.8*13.8889 + 2.44*13.8889^2 = 1095 + 25.000 + 470.679
  *     = 1590.679 N,  a = R / 31900 kg = 0.0498645 m/s^2

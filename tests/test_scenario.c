@@ -1,7 +1,7 @@
-/* Scenario reader (lib/io/scenario.c) against shared/docs/SCENARIO.md.
+/* Scenario reader (lib/io/scenario.c) against docs/scenario.md.
  *
  * The 14 ERA-tool reference cases (tests/data/etcs, a copy of
- * shared/reference/etcs, every .json) must parse;
+ * tests/data/etcs, every .json) must parse;
  * two of them are checked field by field. The error tests start from a
  * reference case and edit it with "PATH=JSON" (set, the --set syntax of
  * json_util) or "-PATH" (delete an object key), then assert the code and that
@@ -615,7 +615,7 @@ static void out_of_range_values_are_erange(void **state)
                  "track.mrsp[0].speed_kmh", "out of range");
 }
 
-/* The example of SCENARIO.md section 1. */
+/* The example of docs/scenario.md section 1. */
 static void step_list_keys_must_increase(void **state)
 {
     (void)state;
@@ -705,7 +705,7 @@ static void correction_factors_of_a_gamma_train_are_rejected(void **state)
                  "not allowed for a gamma train");
 }
 
-/* ETCS.md 2.1: 30 <= lambda <= 250 %, V_max <= 200 km/h, L <= 900 / 1500 m. */
+/* docs/etcs.md 2.1: 30 <= lambda <= 250 %, V_max <= 200 km/h, L <= 900 / 1500 m. */
 static void lambda_outside_the_conversion_model_is_rejected(void **state)
 {
     (void)state;

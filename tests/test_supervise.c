@@ -1,12 +1,12 @@
 /* Supervision (lib/etcs/supervise.c) and service brake feedback
  * (lib/etcs/sbfeedback.c): one named test per row of the triggering and
- * revocation tables of shared/docs/ETCS.md 9 (CSM, TSM MRSP/LOA, TSM
+ * revocation tables of docs/etcs.md 9 (CSM, TSM MRSP/LOA, TSM
  * EOA/SvL, RSM), the Table 16 transitions, command keeping, Q_NVEMRRLS,
- * the SB -> EB conversion, the MRDT, and the A.3.10 algorithm of ETCS.md 10.
+ * the SB -> EB conversion, the MRDT, and the A.3.10 algorithm of docs/etcs.md 10.
  *
  * The limit locations are fixed per layout (the module only compares); a
  * lower speed, which in reality moves the limits ahead, is modelled by
- * moving the front back. Speed bands at V_MRSP = 120 km/h (ETCS.md 6 by
+ * moving the front back. Speed bands at V_MRSP = 120 km/h (docs/etcs.md 6 by
  * hand): dV_warning 4.333, dV_sbi 5.95, dV_ebi 8.25 km/h; at 80 km/h (and
  * 0) 4 / 5.5 / 7.5 km/h. */
 #include <stdarg.h>
@@ -523,7 +523,7 @@ static void same_inputs_give_identical_outputs(void **state)
     }
 }
 
-/* ---- A.3.10 service brake feedback (ETCS.md 10) ---- */
+/* ---- A.3.10 service brake feedback (docs/etcs.md 10) ---- */
 
 /* Feed p from t0 to t1 in 0.5 s steps (exact in binary). */
 static bc_sbfb_output feed(bc_sbfb_state *s, double t0, double t1, double p, bc_sup_monitoring m)

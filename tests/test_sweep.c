@@ -1,4 +1,4 @@
-/* lib/sweep: the ride numerics of the data-generation study (MODEL.md
+/* lib/sweep: the ride numerics of the data-generation study (docs/model.md
  * section 8, docs/sweep.md), its grid, shards and profile reader. */
 #include <errno.h>
 #include <math.h>
@@ -374,7 +374,7 @@ static void grid_orders_rides_and_shards_cover_it(void **state)
     assert_int_equal(bc_sweep_axis_init(&t, 200000000, 399000000, 1000000, 1e6), 0);
     bc_sweep_grid g;
     assert_int_equal(bc_sweep_grid_init(&g, &w, &f, &t), 0);
-    assert_true(g.n_rides == 592000); /* 40 x 74 x 200, MODEL.md section 8 */
+    assert_true(g.n_rides == 592000); /* 40 x 74 x 200, docs/model.md section 8 */
     bc_sweep_ride_input in;
     bc_sweep_grid_ride(&g, 0, &in);
     assert_int_equal(in.n_wagons, 1);

@@ -86,7 +86,7 @@ static void query_answers_within_the_prepared_range_only(void **state)
     assert_int_equal(bc_target_limits_query(w, 2, bc_kmh_to_mps(100.0), 0.0, &r), 0);
     assert_int_equal(bc_limits_eval(&w->prep[2], bc_kmh_to_mps(100.0), 0.0, &direct), 0);
     assert_memory_equal(&r, &direct, sizeof r);
-    /* ETCS.md 7.7 worked example: EBD 467.07 m at 100 km/h (ERA tool) */
+    /* docs/etcs.md 7.7 worked example: EBD 467.07 m at 100 km/h (ERA tool) */
     assert_near(r.ebd_m, 467.07, 0.25);
     assert_int_equal(bc_target_limits_query(w, 2, bc_kmh_to_mps(400.0), 0.0, &r), -ERANGE);
     assert_int_equal(bc_target_limits_query(w, 3, bc_kmh_to_mps(100.0), 0.0, &r), -EINVAL);

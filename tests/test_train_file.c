@@ -2,7 +2,7 @@
  *
  * The test trains are C string literals written with ' instead of " so that
  * they stay readable; parse() turns every ' into " before reading. Vehicle
- * data come from ../shared/reference (ade19-railcar.md, korail-freight.md);
+ * data come from tests/data/reference (ade19-railcar.md, korail-freight.md);
  * where a reference gives no value (the ADE 19's length, the cylinders of the
  * KORAIL train) a plausible one is made up and marked as such. */
 #include <stdarg.h>

@@ -1,6 +1,6 @@
 /* Preparation of a scenario into an evaluation context: decelerations,
  * build-up times and the location-dependent terms of SUBSET-026 3.13.4 -
- * 3.13.6 (shared/docs/ETCS.md sections 2 - 4). See context.h. */
+ * 3.13.6 (docs/etcs.md sections 2 - 4). See context.h. */
 #include "etcs/context.h"
 #include "etcs/context_internal.h"
 
@@ -33,7 +33,7 @@ static int fail(bc_etcs_diag *diag, int rc, const char *path, const char *fmt, .
 
 /* --- step functions ------------------------------------------------------ */
 
-/* ETCS.md 0: entry k for from_k < v <= from_k+1, the first also at 0. */
+/* docs/etcs.md 0: entry k for from_k < v <= from_k+1, the first also at 0. */
 static double ctx_step_eval(const bc_ctx_step_fn *f, double v)
 {
     int lo = 0, hi = f->n - 1;
@@ -93,7 +93,7 @@ static double interior(const double *keys, int n, int k)
 
 /* The product of up to three factors (NULL = 1) times scale, as one step
  * function on the union of their keys; for gamma the second factor is
- * Kwet_rst weighted by M_NVAVADH (ETCS.md 4.1). */
+ * Kwet_rst weighted by M_NVAVADH (docs/etcs.md 4.1). */
 typedef struct factors {
     const bc_step_fn *f[3];
     double scale;
@@ -156,7 +156,7 @@ static double a_ebmax(const bc_step_fn *a, double v_max_mps)
     return m;
 }
 
-/* ETCS.md 4.2: the conventional-passenger Kv_int interpolated on A_ebmax
+/* docs/etcs.md 4.2: the conventional-passenger Kv_int interpolated on A_ebmax
  * between A_NVP12 and A_NVP23 (a and b have the same speed steps). */
 static void kv_int_resolve(const bc_kv_int *kv, double a_ebmax_mps2, bc_step_fn *ret)
 {
@@ -213,7 +213,7 @@ static int init_lambda(bc_etcs_context *c, bc_etcs_diag *diag)
     return 0;
 }
 
-/* Gamma train, one special-brake combination (ETCS.md 4.1):
+/* Gamma train, one special-brake combination (docs/etcs.md 4.1):
  * A_brake_safe = Kdry_rst (Kwet_rst + M_NVAVADH (1 - Kwet_rst)) A_brake_emergency. */
 static int init_gamma_set(bc_ctx_brakes *b, const bc_gamma_set *g, double m_nvavadh)
 {
@@ -244,7 +244,7 @@ static int init_gamma(bc_etcs_context *c, bc_etcs_diag *diag)
     return 0;
 }
 
-/* ETCS.md 4.3: A_NVMAXREDADH1 for passenger P with an adhesion-independent
+/* docs/etcs.md 4.3: A_NVMAXREDADH1 for passenger P with an adhesion-independent
  * special brake, 2 for passenger P otherwise, 3 for freight. */
 static double a_maxredadh(const bc_scenario *sc)
 {
@@ -257,7 +257,7 @@ static double a_maxredadh(const bc_scenario *sc)
 
 /* --- location terms ------------------------------------------------------ */
 
-/* ETCS.md 3: the lowest gradient of the profile over the fictive train
+/* docs/etcs.md 3: the lowest gradient of the profile over the fictive train
  * [d - L, d]; element i covers from_i <= x < from_i+1 (the last open
  * ended), locations before the first element count as 0 per mille. Reduced
  * adhesion applies to fronts from .. to + L (4.3); the inhibited combination
@@ -442,7 +442,7 @@ double bc_ctx_a_gradient_mps2(const bc_etcs_context *c, double d_m)
     return bc_ctx_loc_at(c, d_m)->a_gradient_mps2;
 }
 
-/* ETCS.md 4.1 (A_safe with A_MAXREDADH), 4.4 (A_expected, A_normal_service
+/* docs/etcs.md 4.1 (A_safe with A_MAXREDADH), 4.4 (A_expected, A_normal_service
  * with Kn+ uphill / Kn- downhill). */
 double bc__ctx_decel(const bc_etcs_context *c, bc_decel_kind k, double v_mps, const bc_ctx_loc *loc)
 {

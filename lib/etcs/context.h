@@ -1,5 +1,5 @@
 /* A scenario prepared for curve and limit evaluation (SUBSET-026 3.13.4 -
- * 3.13.6, shared/docs/ETCS.md sections 3 and 4): the deceleration step
+ * 3.13.6, docs/etcs.md sections 3 and 4): the deceleration step
  * functions of each special-brake combination with the integrated
  * correction factors folded in, the build-up times for the target, and every
  * location-dependent term (compensated gradient, reduced adhesion, special
@@ -29,7 +29,7 @@
 #define BC_CTX_MAX_BREAKS (4 * BC_ETCS_MAX_PROFILE + 1)
 
 /* A step function of speed with more entries than bc_step_fn (a product of
- * factors): entry k applies for from_k < v <= from_k+1 (ETCS.md 0). */
+ * factors): entry k applies for from_k < v <= from_k+1 (docs/etcs.md 0). */
 typedef struct bc_ctx_step_fn {
     int n;
     double from_mps[BC_CTX_MAX_SPEED_STEPS];

@@ -1,7 +1,7 @@
 /* The conversion model for lambda trains: brake percentage -> deceleration
  * step functions and build-up times (SUBSET-026 3.13.3, A.3.7-A.3.9,
- * shared/docs/ETCS.md section 2). Speed keys are m/s, each computed once by
- * bc_kmh_to_mps from the km/h of the SRS (ETCS.md 12 item 1). */
+ * docs/etcs.md section 2). Speed keys are m/s, each computed once by
+ * bc_kmh_to_mps from the km/h of the SRS (docs/etcs.md 12 item 1). */
 #include "etcs/conversion.h"
 
 #include <errno.h>
@@ -10,7 +10,7 @@
 
 #include "physics/units.h"
 
-/* SUBSET-026 3.13.3 (ETCS.md 2.1): the limits within which the conversion
+/* SUBSET-026 3.13.3 (docs/etcs.md 2.1): the limits within which the conversion
  * model may replace braking models acquired as train data. */
 #define V_MAX_TRAIN_KMH 200.0
 #define LAMBDA_MIN_PCT 30.0
@@ -31,14 +31,14 @@ static bool position_valid(bc_brake_position pos)
     return (int)pos >= (int)BC_BRAKE_POSITION_PASSENGER_P && pos <= BC_BRAKE_POSITION_FREIGHT_G;
 }
 
-/* SUBSET-026 3.13.3 (ETCS.md 2.1): L_max 900 m for passenger P, 1500 m for
+/* SUBSET-026 3.13.3 (docs/etcs.md 2.1): L_max 900 m for passenger P, 1500 m for
  * freight in P or G. */
 static double length_max_m(bc_brake_position pos)
 {
     return pos == BC_BRAKE_POSITION_PASSENGER_P ? L_MAX_PASSENGER_M : L_MAX_FREIGHT_M;
 }
 
-/* SUBSET-026 3.13.3 (ETCS.md 2.1): 0 <= V_max <= 200 km/h,
+/* SUBSET-026 3.13.3 (docs/etcs.md 2.1): 0 <= V_max <= 200 km/h,
  * 30 <= lambda <= 250 %, 0 <= L <= 900 m (passenger P) / 1500 m (freight).
  * Written as !(inside) so that NaN is rejected too. */
 int bc_conversion_applicable(double lambda_pct, bc_brake_position pos, double length_m,
@@ -62,7 +62,7 @@ double bc_conversion_v_lim_mps(double lambda0_pct)
 }
 
 /* SUBSET-026 A.3.7 coefficients of AD_n = a3 l^3 + a2 l^2 + a1 l + a0,
- * n = 1..5 (ETCS.md 2.2 table), and the km/h where steps 1..4 end. */
+ * n = 1..5 (docs/etcs.md 2.2 table), and the km/h where steps 1..4 end. */
 #define N_FIXED_STEPS 4
 static const double ad_coef[N_FIXED_STEPS + 1][4] = {
     {-6.30e-07, 6.10e-05, 4.72e-03, 0.0663}, {2.73e-07, -4.54e-06, 5.14e-03, 0.1300},
@@ -78,7 +78,7 @@ static double ad_n(int n, double l)
     return ((c[0] * l + c[1]) * l + c[2]) * l + c[3];
 }
 
-/* Append one step (ETCS.md section 0 step representation); the callers of
+/* Append one step (docs/etcs.md section 0 step representation); the callers of
  * SUBSET-026 A.3.7 stay within BC_ETCS_MAX_STEPS. */
 static void step_push(bc_step_fn *f, double from, double value)
 {
@@ -136,7 +136,7 @@ typedef struct time_row {
 enum { BRAKE_EB = 0, BRAKE_SB, N_BRAKES };
 enum { LEN_SHORT = 0, LEN_LONG, N_LENS }; /* L <= 900 m, 900 < L <= 1500 m */
 
-/* SUBSET-026 A.3.8 (emergency) and A.3.9 (full service), ETCS.md 2.3:
+/* SUBSET-026 A.3.8 (emergency) and A.3.9 (full service), docs/etcs.md 2.3:
  * per position, EB and SB, the <= 900 m and the 900-1500 m row. */
 #define N_POSITIONS 3
 static const time_row time_rows[N_POSITIONS][N_BRAKES][N_LENS] =
@@ -158,7 +158,7 @@ static const time_row time_rows[N_POSITIONS][N_BRAKES][N_LENS] =
             },
 };
 
-/* SUBSET-026 A.3.8.6 / A.3.9.8 (4.0.0) reaction times [s], ETCS.md 2.3. */
+/* SUBSET-026 A.3.8.6 / A.3.9.8 (4.0.0) reaction times [s], docs/etcs.md 2.3. */
 static const double t_react_s[N_POSITIONS][N_BRAKES] = {
     [BC_BRAKE_POSITION_PASSENGER_P] = {1.42, 1.06},
     [BC_BRAKE_POSITION_FREIGHT_P] = {2.99, 2.07},

@@ -1,11 +1,11 @@
 /* The conversion model for lambda (brake percentage) trains, SUBSET-026
- * 3.13.3 and A.3.7-A.3.9 (shared/docs/ETCS.md section 2). */
+ * 3.13.3 and A.3.7-A.3.9 (docs/etcs.md section 2). */
 #ifndef BC_ETCS_CONVERSION_H
 #define BC_ETCS_CONVERSION_H
 
 #include "etcs/model.h"
 
-/* The conversion model's limits (ETCS.md 2.1): 0 <= V_max <= 200 km/h,
+/* The conversion model's limits (docs/etcs.md 2.1): 0 <= V_max <= 200 km/h,
  * 30 <= lambda <= 250 %, 0 <= L <= 900 m (passenger P) / 1500 m (freight).
  * Returns 0 if applicable, -EDOM otherwise. */
 int bc_conversion_applicable(double lambda_pct, bc_brake_position pos, double length_m,
@@ -34,7 +34,7 @@ typedef struct bc_conversion_times {
     double kto;
 } bc_conversion_times;
 
-/* Returns 0, -EDOM when the train length is outside the model (ETCS.md 2.3
+/* Returns 0, -EDOM when the train length is outside the model (docs/etcs.md 2.3
  * table: above 900 m for passenger P, above 1500 m otherwise, or negative). */
 int bc_conversion_times_compute(bc_brake_position pos, double length_m, bc_conversion_times *ret);
 

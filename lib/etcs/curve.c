@@ -1,4 +1,4 @@
-/* Arc chains for EBD / SBD / GUI (SUBSET-026 3.13.8, ETCS.md 5). */
+/* Arc chains for EBD / SBD / GUI (SUBSET-026 3.13.8, docs/etcs.md 5). */
 #include "etcs/curve.h"
 
 #include <errno.h>

@@ -1,5 +1,5 @@
 /* Braking curves EBD, SBD and GUI as exact chains of parabolic arcs
- * (SUBSET-026 3.13.8, shared/docs/ETCS.md section 5, "Implementation
+ * (SUBSET-026 3.13.8, docs/etcs.md section 5, "Implementation
  * outline"). On an arc the deceleration A is constant and
  * v^2 = v0^2 + 2 A (d0 - d): the speed grows as one moves in rear of the
  * foot. An arc ends where the speed crosses a step of any speed-dependent
@@ -45,7 +45,7 @@ typedef struct bc_curve {
  * (R, V_target + dV_ebi(V_target)) down to V_target) and in rear of it up to
  * v_top_mps (> v_ref_mps). For an EOA/SvL curve v_ref_mps = v_foot_mps = 0.
  * Returns 0; -EDOM if the deceleration is <= 0 (or NaN) somewhere on the
- * curve (ETCS.md 5 and 12 item 13), -ENOSPC if more than BC_CURVE_MAX_ARCS
+ * curve (docs/etcs.md 5 and 12 item 13), -ENOSPC if more than BC_CURVE_MAX_ARCS
  * arcs would be needed (cannot happen for contexts from bc_ctx_init),
  * -EINVAL for inconsistent speeds. *diag, if given, says where. */
 int bc_curve_build(bc_curve *ret, const bc_etcs_context *c, bc_decel_kind kind, double d_ref_m,

@@ -1,5 +1,5 @@
 /* Supervision limits, release speed and RSM start (SUBSET-026 3.13.9.3,
- * 3.13.9.4; ETCS.md 7, 8; SCENARIO.md 8). See limits.h. */
+ * 3.13.9.4; docs/etcs.md 7, 8; docs/scenario.md 8). See limits.h. */
 #include "etcs/limits.h"
 
 #include <errno.h>
@@ -10,22 +10,22 @@
 #include "etcs/margins.h"
 #include "physics/units.h"
 
-/* SCENARIO.md 8.2: speed comparisons with 1e-9 km/h, "SBI* >= d_RSM" with
+/* docs/scenario.md 8.2: speed comparisons with 1e-9 km/h, "SBI* >= d_RSM" with
  * 1 mm. */
 #define V_TOL_MPS (1e-9 / 3.6)
 #define RSM_TOL_M 1e-3
-/* ETCS.md 7.2: A_est2 is limited to 0.4 m/s^2. */
+/* docs/etcs.md 7.2: A_est2 is limited to 0.4 m/s^2. */
 #define A_EST2_MAX_MPS2 0.4
-/* ETCS.md 7.7: T_indication = max(0.8 T_bs, 5 s) (+ T_driver in 4.0.0). */
+/* docs/etcs.md 7.7: T_indication = max(0.8 T_bs, 5 s) (+ T_driver in 4.0.0). */
 #define T_INDICATION_FACTOR 0.8
 #define T_INDICATION_MIN_S 5.0
-/* Bisection steps for the on-board release speed (ETCS.md 8): 2^-64 of the
+/* Bisection steps for the on-board release speed (docs/etcs.md 8): 2^-64 of the
  * initial bracket, far below the 1 km/h the SRS asks for. */
 #define RELEASE_BISECTIONS 64
 /* Head room of the curves above the highest V_bec [m/s]. */
 #define V_TOP_MARGIN_MPS 1.0
 
-/* ETCS.md 7.4 with A.3.10 (ETCS.md 10): T_bs1 / T_bs2 for the service
+/* docs/etcs.md 7.4 with A.3.10 (docs/etcs.md 10): T_bs1 / T_bs2 for the service
  * build-up time t_bs. 0 without SB command; t_bs without SB feedback; with
  * it t_bs scaled by the feedback's factor f (1: no effect, 0: locked,
  * bc_sbfb_t_bs_factor), T_bs2 never below T_bs2_locked = 2 s. f = 1 gives
@@ -40,7 +40,7 @@ static double t_bs2_of(const bc_limits_prep *p, double t_bs, double f)
     return !p->sb_available ? 0.0 : p->fb_available ? fmax(t_bs * f, BC_T_BS2_LOCKED_S) : t_bs;
 }
 
-/* The starred (unclipped) terms of one speed, ETCS.md 7.1 - 7.7, with the
+/* The starred (unclipped) terms of one speed, docs/etcs.md 7.1 - 7.7, with the
  * A.3.10 factor f on T_bs1 / T_bs2. */
 static int row_terms(const bc_limits_prep *p, double v, double a_est, double vd0, double f,
                      bc_limits_row *r)
@@ -53,7 +53,7 @@ static int row_terms(const bc_limits_prep *p, double v, double a_est, double vd0
     int rc;
 
     r->v_delta0_mps = vd0;
-    /* the combination in force at the EBD point for V + V_delta0 (ETCS.md 4.5) */
+    /* the combination in force at the EBD point for V + V_delta0 (docs/etcs.md 4.5) */
     rc = bc_curve_distance(&p->ebd, fmax(v + vd0, p->ebd.v_foot_mps), &d_pt);
     if (rc < 0)
         return rc;
@@ -123,7 +123,7 @@ double bc_limits_mrsp_at_mps(const bc_limits_prep *p, double x_m)
     return bc_ctx_mrsp_mps(&p->ctx, p->ctx.d_ref_m - x_m);
 }
 
-/* SCENARIO.md 8.2: V <= V_MRSP(x) + dV(V_MRSP(x)), x the limit's own
+/* docs/scenario.md 8.2: V <= V_MRSP(x) + dV(V_MRSP(x)), x the limit's own
  * unclipped value. */
 static bool below_ceiling(const bc_limits_prep *p, double v, double x_m, double (*dv)(double))
 {
@@ -186,7 +186,7 @@ int bc_limits_eval_fb(const bc_limits_prep *p, double v_mps, double a_est_mps2, 
     if (rc < 0)
         return rc;
     if (p->fb_available && t_bs_factor != 1.0) {
-        /* ETCS.md 7.7 / 10: the I limit ignores the feedback (T_bs) */
+        /* docs/etcs.md 7.7 / 10: the I limit ignores the feedback (T_bs) */
         bc_limits_row full;
         rc = row_terms(p, v, a_est_mps2, vd0_of(p, v), 1.0, &full);
         if (rc < 0)
@@ -195,7 +195,7 @@ int bc_limits_eval_fb(const bc_limits_prep *p, double v_mps, double a_est_mps2, 
         r.i_star_m = full.i_star_m;
     }
 
-    /* SCENARIO.md 8.2 */
+    /* docs/scenario.md 8.2 */
     bool rs_ok = !p->is_eoa || v >= p->v_release_mps - V_TOL_MPS;
     if (rs_ok && below_ceiling(p, v, r.ebi_star_m, bc_dv_ebi_mps) &&
         above_target(p, v, bc_dv_ebi_mps))
@@ -219,10 +219,10 @@ int bc_limits_eval_fb(const bc_limits_prep *p, double v_mps, double a_est_mps2, 
     return 0;
 }
 
-/* ETCS.md 7.8: d_P(V_target) with A_est = 0, V_delta0t = f41(V_target), the
+/* docs/etcs.md 7.8: d_P(V_target) with A_est = 0, V_delta0t = f41(V_target), the
  * build-up reduced to the reaction times (4.0.0; 3.3.0: T_be, T_bs), in the
  * max safe front frame (absolute location); f is the A.3.10 factor of
- * T_bs2 (ETCS.md 7.8: T_bs_foot = T_bs2 with SB feedback). */
+ * T_bs2 (docs/etcs.md 7.8: T_bs_foot = T_bs2 with SB feedback). */
 static int p_of_target(const bc_limits_prep *p, double f, double *ret_d_m)
 {
     const bc_etcs_context *c = &p->ctx;
@@ -247,7 +247,7 @@ static int p_of_target(const bc_limits_prep *p, double f, double *ret_d_m)
     return 0;
 }
 
-/* ETCS.md 8: the on-board calculated release speed, the largest V with
+/* docs/etcs.md 8: the on-board calculated release speed, the largest V with
  * V <= V_EBD(x(V)) - V_delta0rsob(V) and x(V) <= d_EBD(V_target) = SvL,
  * x(V) = d_tripEOA + alpha D41 + D_bec, found by bisection (both sides are
  * monotone in V). 0 if none (no release speed). Capped at the highest MRSP,
@@ -367,7 +367,7 @@ int bc_limits_prepare(bc_limits_prep *ret, const bc_scenario *sc, double v_est_m
     p->a_est_max_mps2 = fmax(a_est_max_mps2, 0.0);
     p->d_p_target_m = NAN;
 
-    /* the highest speed a row may need (ETCS.md 7.3: V_bec) */
+    /* the highest speed a row may need (docs/etcs.md 7.3: V_bec) */
     double vm = bc_ctx_mrsp_max_mps(c), vt = c->v_target_mps;
     p->v_ceiling_max_mps = vm + bc_dv_ebi_mps(vm);
     double v_need = fmax(fmax(v_est_max_mps, p->v_ceiling_max_mps), vt + bc_dv_ebi_mps(vt));

@@ -1,6 +1,6 @@
 /* Fixed-value margins of SUBSET-026 A.3.1 (ceiling speed margins), the
  * SUBSET-041 speed accuracy and the gradient acceleration of SUBSET-026
- * 3.13.4 (shared/docs/ETCS.md sections 3, 6, 7.1). Speeds in m/s; the km/h
+ * 3.13.4 (docs/etcs.md sections 3, 6, 7.1). Speeds in m/s; the km/h
  * fixed values are converted once by bc_kmh_to_mps. */
 #include "etcs/margins.h"
 
@@ -8,7 +8,7 @@
 
 #include "physics/units.h"
 
-/* One ceiling margin of SUBSET-026 A.3.1 (ETCS.md 6 and 11.1), km/h. */
+/* One ceiling margin of SUBSET-026 A.3.1 (docs/etcs.md 6 and 11.1), km/h. */
 typedef struct margin_kmh {
     double dv_min, dv_max, v_min, v_max;
 } margin_kmh;
@@ -17,7 +17,7 @@ static const margin_kmh margin_ebi = {7.5, 15.0, 110.0, 210.0};
 static const margin_kmh margin_sbi = {5.5, 10.0, 110.0, 210.0};
 static const margin_kmh margin_warning = {4.0, 5.0, 110.0, 140.0};
 
-/* SUBSET-026 3.13.9.2 (ETCS.md 6): dV = dV_min for V <= V_min, else
+/* SUBSET-026 3.13.9.2 (docs/etcs.md 6): dV = dV_min for V <= V_min, else
  * min(dV_min + C (V - V_min), dV_max), C = (dV_max - dV_min)/(V_max - V_min).
  * C is a ratio of speeds, so it is the same in m/s as in km/h. */
 static double margin_mps(const margin_kmh *m, double v_mps)
@@ -53,7 +53,7 @@ double bc_dv_warning_mps(double v_mps)
     return margin_mps(&margin_warning, v_mps);
 }
 
-/* SUBSET-041 5.3.1.2 (ETCS.md 7.1): 2 km/h up to 30 km/h, then rising by
+/* SUBSET-041 5.3.1.2 (docs/etcs.md 7.1): 2 km/h up to 30 km/h, then rising by
  * 10 km/h over 470 km/h, 12 km/h from 500 km/h. */
 double bc_f41_mps(double v_mps)
 {
@@ -66,7 +66,7 @@ double bc_f41_mps(double v_mps)
     return bc_kmh_to_mps(2.0) + (10.0 / 470.0) * (v_mps - v_lo);
 }
 
-/* SUBSET-026 3.13.4 (ETCS.md 3): A_gradient = g grad / (1000 + 10 M_rot)
+/* SUBSET-026 3.13.4 (docs/etcs.md 3): A_gradient = g grad / (1000 + 10 M_rot)
  * with g = 9.81 m/s^2 (A.3.1); M_rot = M_rotating_nom when known, else
  * M_rotating_max (15 %) uphill and M_rotating_min (2 %) downhill, the choice
  * that is less favourable in each direction. */

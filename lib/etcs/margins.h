@@ -1,7 +1,7 @@
 /* Fixed values of A.3.1 used by the supervision limits: the ceiling speed
- * margins dV_ebi / dV_sbi / dV_warning (SUBSET-026 3.13.9.2, ETCS.md section
- * 6), the SUBSET-041 speed accuracy f41 (ETCS.md 7.1), the times T_warning,
- * T_driver, and the gradient acceleration (SUBSET-026 3.13.4, ETCS.md 3). */
+ * margins dV_ebi / dV_sbi / dV_warning (SUBSET-026 3.13.9.2, docs/etcs.md section
+ * 6), the SUBSET-041 speed accuracy f41 (docs/etcs.md 7.1), the times T_warning,
+ * T_driver, and the gradient acceleration (SUBSET-026 3.13.4, docs/etcs.md 3). */
 #ifndef BC_ETCS_MARGINS_H
 #define BC_ETCS_MARGINS_H
 

@@ -5,7 +5,7 @@
 
 #include "physics/units.h"
 
-/* ETCS.md section 0: entry k applies for from_k < x <= from_k+1, the first
+/* docs/etcs.md section 0: entry k applies for from_k < x <= from_k+1, the first
  * also at 0 (and, defensively, below). */
 double bc_step_fn_eval(const bc_step_fn *f, double x)
 {

@@ -1,5 +1,5 @@
-/* The ETCS braking-curve problem as data (SUBSET-026 3.13, shared/docs/ETCS.md,
- * file form in shared/docs/SCENARIO.md): the train's braking description,
+/* The ETCS braking-curve problem as data (SUBSET-026 3.13, docs/etcs.md,
+ * file form in docs/scenario.md): the train's braking description,
  * national values, the track ahead with one target, the train state and the
  * computation options. Fixed-size, SI units (speeds in m/s, converted once
  * from km/h at the file edge with bc_kmh_to_mps), no allocation.
@@ -7,7 +7,7 @@
  * Step functions keep their keys in the unit the computation compares in
  * (m/s for speeds, m for lengths) and apply entry k for key_k < x <= key_k+1,
  * the first entry also at x = key_0 = 0, the last one open ended
- * (ETCS.md section 0). */
+ * (docs/etcs.md section 0). */
 #ifndef BC_ETCS_MODEL_H
 #define BC_ETCS_MODEL_H
 
@@ -37,7 +37,7 @@ typedef enum {
 
 typedef enum { BC_BASELINE_3_3_0 = 0, BC_BASELINE_4_0_0 } bc_baseline;
 
-/* One deceleration model with its build-up (ETCS.md 1.2): A_brake(V) as a
+/* One deceleration model with its build-up (docs/etcs.md 1.2): A_brake(V) as a
  * step function of speed [m/s -> m/s^2], the equivalent step time
  * T_brake_build_up and the reaction time (4.0.0; = t_build_up_s when not
  * given, i.e. no reduction). */
@@ -64,7 +64,7 @@ typedef struct bc_gamma_train {
 
 /* Kv_int: a plain step function (freight positions, or a passenger train
  * given one set), or the conventional-passenger a/b pair interpolated on
- * A_ebmax between the pivots A_NVP12 and A_NVP23 (ETCS.md 4.2). */
+ * A_ebmax between the pivots A_NVP12 and A_NVP23 (docs/etcs.md 4.2). */
 typedef struct bc_kv_int {
     bool is_ab;
     bc_step_fn k;    /* !is_ab */

@@ -32,7 +32,7 @@ static double mrsp_capped_mps(const bc_scenario *sc, int i)
     return fmin(sc->track.mrsp[i].speed_mps, sc->train.max_speed_mps);
 }
 
-/* Identity of a target within one movement authority (ETCS.md 9: the MRDT
+/* Identity of a target within one movement authority (docs/etcs.md 9: the MRDT
  * stays until it is removed, so a target keeps its id while the targets in
  * front of it are passed): 2 i for the MRSP decrease at element i, KEY_END
  * for the EOA/SvL or LOA; the supervision's ids add the MA generation and
@@ -81,7 +81,7 @@ static bool same_targets(const bc_target *a, int na, const bc_target *b, int nb)
     return true;
 }
 
-/* ETCS.md 7.4 / 10: the SB feedback acts when the SB command is available
+/* docs/etcs.md 7.4 / 10: the SB feedback acts when the SB command is available
  * (sb_command, Q_NVSBTSMPERM) and the feedback too (sb_feedback,
  * Q_NVSBFBPERM), as for the limits (bc_limits_prep.fb_available). */
 static bool feedback_available(const bc_scenario *sc)
@@ -111,7 +111,7 @@ int bc_onboard_init(bc_onboard *ob, const bc_scenario *sc, const bc_onboard_conf
 /* Whether two tracks define the same targets (the end of authority and the
  * MRSP profile, whose element indexes are the MRSP targets' keys): a
  * movement authority repeated unchanged keeps the target ids, so that it
- * does not remove the MRDT (ETCS.md 9, Table 16 [3]). Field by field, as
+ * does not remove the MRDT (docs/etcs.md 9, Table 16 [3]). Field by field, as
  * same_targets. */
 static bool same_target_identities(const bc_track *a, const bc_track *b)
 {
@@ -229,7 +229,7 @@ static double loc_or_inf(double ref_m, double before_m)
 }
 
 /* The limit locations of a supervision target of kind k from a row at
- * speed v (ETCS.md 7.3 - 7.7): the EOA from SBI1 for destfront, the SvL and
+ * speed v (docs/etcs.md 7.3 - 7.7): the EOA from SBI1 for destfront, the SvL and
  * MRSP/LOA targets from the EBD chain for dmaxsafefront (the over the rows
  * carry for the estimated front comes off again). */
 static void limit_locations(bc_sup_target_kind k, double R, const bc_limits_row *r, double v,
@@ -263,7 +263,7 @@ static void limit_locations(bc_sup_target_kind k, double R, const bc_limits_row 
 
 /* The supervision's view of target i (one for MRSP/LOA, EOA and SvL for an
  * EOA/SvL pair) at the current speed v. d_P(V_target) of an MRSP/LOA
- * target is that of ETCS.md 7.8 (bc_limits_p_target_m), with the cycle's
+ * target is that of docs/etcs.md 7.8 (bc_limits_p_target_m), with the cycle's
  * A.3.10 factor f. */
 static int sup_targets_of(const bc_onboard *ob, int i, const bc_limits_row *r, double v,
                           double over, double f, bc_sup_target *out)
@@ -300,9 +300,9 @@ static int sup_targets_of(const bc_onboard *ob, int i, const bc_limits_row *r, d
     return 2;
 }
 
-/* ETCS.md 9, MRDT masking: for every candidate MRDT m, the I location of
+/* docs/etcs.md 9, MRDT masking: for every candidate MRDT m, the I location of
  * each other target j at m's target speed (A_est = 0; d_I_at_vt[m]), which
- * the supervision compares with m's d_P(V_target) (ETCS.md 7.8). Only a
+ * the supervision compares with m's d_P(V_target) (docs/etcs.md 7.8). Only a
  * target with a lower target speed has an I at that speed (its limits exist
  * above its own target speed; an EOA/SvL I also needs the speed at or above
  * the release speed); the others stay +INFINITY (never masked). One query
@@ -366,7 +366,7 @@ static void clear_output(const bc_onboard *ob, bc_onboard_output *o)
     o->t_bs_factor = 1.0;
 }
 
-/* The speeds at the front (ETCS.md 7.10 in spirit: the highest speed not
+/* The speeds at the front (docs/etcs.md 7.10 in spirit: the highest speed not
  * beyond each limit of every target, and the ceiling limits). */
 static void front_speeds(const bc_onboard *ob, double v_mrsp, double a, double *vp_target,
                          bc_onboard_output *o)
@@ -394,7 +394,7 @@ static void front_speeds(const bc_onboard *ob, double v_mrsp, double a, double *
     o->v_ebi_mps = ve;
 }
 
-/* A.3.10 (ETCS.md 10): run the feedback with this cycle's brake pipe
+/* A.3.10 (docs/etcs.md 10): run the feedback with this cycle's brake pipe
  * pressure and the previous cycle's monitoring type (the limits need
  * T_bs1/T_bs2 before the supervision runs) and return its factor on T_bs.
  * Without the feedback, or without a valid pressure (a rejected sample:
@@ -409,7 +409,7 @@ static double feedback_factor(bc_onboard *ob, const bc_onboard_inputs *in)
     return bc_sbfb_t_bs_factor(&fo);
 }
 
-/* A.3.10 display locks (ETCS.md 10): the displayed permitted speed, SBI
+/* A.3.10 display locks (docs/etcs.md 10): the displayed permitted speed, SBI
  * speed and target distance of *o replaced by the displayed values. */
 static void display_locks(bc_onboard *ob, uint32_t mrdt_id, bool has_mrdt, bc_onboard_output *o)
 {
@@ -424,7 +424,7 @@ static void display_locks(bc_onboard *ob, uint32_t mrdt_id, bool has_mrdt, bc_on
     o->display_locked = bc_sbfb_display_locked(&ob->sbfb);
 }
 
-/* ETCS.md 9, train trip condition: level 2 dminsafefront, level 1 the min
+/* docs/etcs.md 9, train trip condition: level 2 dminsafefront, level 1 the min
  * safe antenna position (dminsafefront - antenna offset), beyond the EOA or
  * the LOA location. */
 static bool trip_condition(const bc_scenario *sc, const bc_onboard_inputs *in)
@@ -437,7 +437,7 @@ static bool trip_condition(const bc_scenario *sc, const bc_onboard_inputs *in)
     return d_min > end_m;
 }
 
-/* The trip status of this cycle (bc_onboard_cycle, ETCS.md 9): set when the
+/* The trip status of this cycle (bc_onboard_cycle, docs/etcs.md 9): set when the
  * condition starts to hold, ended by the acknowledgement at standstill. */
 static void trip_update(bc_onboard *ob, const bc_onboard_inputs *in, bool standstill)
 {

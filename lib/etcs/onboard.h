@@ -1,6 +1,6 @@
 /* One onboard supervision cycle, as the daemon runs it: the latched train
  * state and the movement authority in, the supervision limits, status and
- * commands out (SUBSET-026 3.13.9, 3.13.10; shared/docs/ETCS.md sections
+ * commands out (SUBSET-026 3.13.9, 3.13.10; docs/etcs.md sections
  * 7-9). It composes the library: the target list of the track
  * (bc_target_limits_rebuild), the limit locations of every target for the
  * current speed, and the decision (bc_sup_cycle); and it defines the safe
@@ -81,15 +81,15 @@ typedef struct bc_onboard_output {
     double v_ebi_mps;             /* EBI speed at the front */
     double v_release_mps;         /* release speed of the EOA, NaN if none */
     double v_target_mps;          /* of the MRDT, NaN if none */
-    double target_distance_m;     /* of the MRDT (ETCS.md 9: MRSP/LOA from d_P(V_target) of
-                                     ETCS.md 7.8), NaN if none; displayed value (A.3.10 lock) */
+    double target_distance_m;     /* of the MRDT (docs/etcs.md 9: MRSP/LOA from d_P(V_target) of
+                                     docs/etcs.md 7.8), NaN if none; displayed value (A.3.10 lock) */
     double indication_distance_m; /* from the front to the MRDT's I location, NaN if none */
     int mrdt;                     /* index into bc_onboard.targets, -1 if none */
     int n_targets;
     bool curves_changed; /* the target list or the train changed since the last cycle */
     double t_bs_factor;  /* A.3.10 factor on T_bs used by the limits (1: no feedback effect) */
     bool display_locked; /* an A.3.10 display lock holds P, SBI speed or target distance */
-    bool trip;           /* train trip status (ETCS.md 9): emergency brake and
+    bool trip;           /* train trip status (docs/etcs.md 9): emergency brake and
                             Intervention until standstill and acknowledgement */
 } bc_onboard_output;
 
@@ -119,7 +119,7 @@ int bc_onboard_init(bc_onboard *ob, const bc_scenario *sc, const bc_onboard_conf
 
 /* A new movement authority: the track (gradients, MRSP, target, release
  * speed) of sc replaces the current one; the train is kept. Targets get new
- * ids (the MRDT is then "removed", ETCS.md 9 Table 16) unless the end of
+ * ids (the MRDT is then "removed", docs/etcs.md 9 Table 16) unless the end of
  * authority and the MRSP profile are unchanged. */
 int bc_onboard_set_track(bc_onboard *ob, const bc_track *track);
 
@@ -147,7 +147,7 @@ int bc_onboard_set_train(bc_onboard *ob, const bc_etcs_train *train);
 /* One cycle. Always fills *ret (the safe reaction when the inputs or the
  * computation fail) and returns 0, or -EINVAL for NULL arguments.
  *
- * Train trip (ETCS.md 9): when the trip condition starts to hold (level 2:
+ * Train trip (docs/etcs.md 9): when the trip condition starts to hold (level 2:
  * dminsafefront beyond the EOA or LOA location; level 1: the min safe
  * antenna position, dminsafefront - antenna_offset_m, beyond it) the trip
  * status is set: the emergency brake and traction cut-off are commanded and

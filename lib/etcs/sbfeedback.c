@@ -1,4 +1,4 @@
-/* Service brake feedback (SUBSET-026 A.3.10, shared/docs/ETCS.md 10). */
+/* Service brake feedback (SUBSET-026 A.3.10, docs/etcs.md 10). */
 #include "etcs/sbfeedback.h"
 
 #include <errno.h>
@@ -70,7 +70,7 @@ static bool supervising(bc_sup_monitoring m)
     return m == BC_SUP_TSM || m == BC_SUP_RSM;
 }
 
-/* SUBSET-026 A.3.10, the per-cycle algorithm of ETCS.md 10, with T_bs1 of
+/* SUBSET-026 A.3.10, the per-cycle algorithm of docs/etcs.md 10, with T_bs1 of
  * a cycle kept as the ratio f1 = T_bs1 / T_bs (the lock test "T_bs1 <
  * Tbs1_prev" does not depend on the target's T_bs). */
 int bc_sbfb_cycle(bc_sbfb_state *st, double t_s, double p_bp_kpa, bc_sup_monitoring mon,
@@ -176,7 +176,7 @@ bool bc_sbfb_display_locked(const bc_sbfb_state *st)
     return st->disp_locked[0] || st->disp_locked[1] || st->disp_locked[2];
 }
 
-/* A.3.10 with ETCS.md 7.4: T_bs2 as T_bs1, 2 s when locked or when the
+/* A.3.10 with docs/etcs.md 7.4: T_bs2 as T_bs1, 2 s when locked or when the
  * scaled value is below 2 s, and never below T_bs2_locked = 2 s. */
 double bc_sbfb_t_bs2_s(const bc_sbfb_output *o, double t_bs_s)
 {
@@ -184,7 +184,7 @@ double bc_sbfb_t_bs2_s(const bc_sbfb_output *o, double t_bs_s)
     return t < BC_T_BS2_LOCKED_S ? BC_T_BS2_LOCKED_S : t;
 }
 
-/* A.3.10 display locks (ETCS.md 10): lock at the previously displayed
+/* A.3.10 display locks (docs/etcs.md 10): lock at the previously displayed
  * values, unlock a value when its computed value drops below the locked
  * one, unlock all when the MRDT changes. */
 int bc_sbfb_display_update(bc_sbfb_state *st, const bc_sbfb_display *computed, bool has_mrdt,

@@ -1,6 +1,6 @@
 /* Service brake feedback from the main brake pipe pressure (SUBSET-026
- * A.3.10, shared/docs/ETCS.md 10): when the driver is already braking, the
- * service brake build-up time T_bs used for SBI1/SBI2 (ETCS.md 7.4) is
+ * A.3.10, docs/etcs.md 10): when the driver is already braking, the
+ * service brake build-up time T_bs used for SBI1/SBI2 (docs/etcs.md 7.4) is
  * scaled down, and locked at T_bs1 = 0 s / T_bs2 = 2 s once the pipe is
  * below p2; the displayed permitted speed, SBI speed and target distance
  * are then kept from rising. Includes the reference pressure p0: start-up
@@ -8,7 +8,7 @@
  *
  * Use it only when the SB feedback is available (implemented and
  * Q_NVSBFBPERM) and the SB command is available; otherwise T_bs1/T_bs2 come
- * from ETCS.md 7.4 directly. Pressures in kPa (the unit of A.3.10, whose
+ * from docs/etcs.md 7.4 directly. Pressures in kPa (the unit of A.3.10, whose
  * thresholds and steps are exact in it: p_kpa = 100 p_bar), times in s on
  * the caller's monotonic clock. State is the caller's; no allocation, no
  * global state, deterministic.
@@ -101,7 +101,7 @@ int bc_sbfb_cycle(bc_sbfb_state *st, double t_s, double p_bp_kpa, bc_sup_monitor
 double bc_sbfb_t_bs1_s(const bc_sbfb_output *o, double t_bs_s);
 
 /* T_bs2 [s] for t_bs_s: as T_bs1 but 2 s when locked, and never below
- * T_bs2_locked = 2 s (ETCS.md 7.4, SB command and feedback available). */
+ * T_bs2_locked = 2 s (docs/etcs.md 7.4, SB command and feedback available). */
 double bc_sbfb_t_bs2_s(const bc_sbfb_output *o, double t_bs_s);
 
 /* The factor on T_bs this cycle, for bc_limits_eval_fb: 1 (FULL), the

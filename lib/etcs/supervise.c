@@ -1,12 +1,12 @@
 /* Supervision statuses, commands, monitoring types and the most relevant
- * displayed target (SUBSET-026 3.13.10, shared/docs/ETCS.md 9).
+ * displayed target (SUBSET-026 3.13.10, docs/etcs.md 9).
  *
- * Every triggering and revocation table of ETCS.md 9 is data below, one
+ * Every triggering and revocation table of docs/etcs.md 9 is data below, one
  * row per table line, and one evaluator runs them. A table is evaluated per
  * "unit": the ceiling (CSM), each MRSP/LOA target below V_MRSP and the
  * EOA/SvL pair (TSM), the release speed (RSM). A command or status is
  * triggered when any unit triggers it and revoked only when every unit
- * allows it (SUBSET-026 3.13.10.2, ETCS.md 9 general rules). */
+ * allows it (SUBSET-026 3.13.10.2, docs/etcs.md 9 general rules). */
 #include "etcs/supervise.h"
 
 #include <errno.h>
@@ -24,7 +24,7 @@
 /* Speed bounds of a table row. VT is the unit's own speed: V_target of an
  * MRSP/LOA target, V_release of the EOA/SvL pair (0 if none or >= V_MRSP) and
  * of RSM. VM is V_MRSP; _W/_SBI/_EBI add dV_warning/dV_sbi/dV_ebi of that
- * speed (ETCS.md 6). */
+ * speed (docs/etcs.md 6). */
 typedef enum {
     B_MINUS_INF,
     B_VT,
@@ -88,7 +88,7 @@ typedef struct table {
 
 #define N_OF(a) (sizeof(a) / sizeof((a)[0]))
 
-/* SUBSET-026 3.13.10.3, CSM (ETCS.md 9): the ceiling limits of V_MRSP. */
+/* SUBSET-026 3.13.10.3, CSM (docs/etcs.md 9): the ceiling limits of V_MRSP. */
 static const trig_row csm_trig[] = {
     /* id  speed range: lo, lo inclusive, hi   passed, not passed  command  status */
     {"t1", B_MINUS_INF, true, B_VM, 0, 0, 0, BC_SUP_NORMAL},
@@ -102,7 +102,7 @@ static const rev_row csm_rev[] = {
     {"r1", false, B_MINUS_INF, true, B_VM, 0, 0, CMD_SB, EB_IF_NVEMRRLS, ST_O_W_I},
 };
 
-/* SUBSET-026 3.13.10.4, TSM for an MRSP or LOA target (ETCS.md 9), limits
+/* SUBSET-026 3.13.10.4, TSM for an MRSP or LOA target (docs/etcs.md 9), limits
  * compared with dmaxsafefront. */
 static const trig_row tsm_mrsp_trig[] = {
     {"t3", B_VT, false, B_VM, F_I, F_P, 0, BC_SUP_INDICATION},
@@ -122,7 +122,7 @@ static const rev_row tsm_mrsp_rev[] = {
 };
 
 /* SUBSET-026 3.13.10.4, TSM for the EOA/SvL pair with release speed
- * (ETCS.md 9): "passed X" is dmaxsafefront > d_X of the SvL or destfront >
+ * (docs/etcs.md 9): "passed X" is dmaxsafefront > d_X of the SvL or destfront >
  * d_X of the EOA; the EBI is the SvL's, with dmaxsafefront. */
 static const trig_row tsm_eoa_trig[] = {
     {"t0", B_VT, true, B_VT, F_I, 0, 0, BC_SUP_INDICATION},
@@ -144,7 +144,7 @@ static const rev_row tsm_eoa_rev[] = {
     {"r3", false, B_VT, false, B_VM, 0, F_P, CMD_TCO | CMD_SB, EB_IF_NVEMRRLS, ST_O_W_I},
 };
 
-/* SUBSET-026 3.13.10.5, RSM (ETCS.md 9). r1 also revokes an SB command kept
+/* SUBSET-026 3.13.10.5, RSM (docs/etcs.md 9). r1 also revokes an SB command kept
  * from CSM, and with it the Intervention it backs (TCO and an SB from TSM
  * are revoked on entry): RSM has no SB row of its own, and without this an
  * SB kept from CSM would never be revoked (project rule,
@@ -247,7 +247,7 @@ static bool eb_revocable(eb_rule r, const cycle *c, double vt)
 
 /* One unit against one table (SUBSET-026 3.13.10.3 - 3.13.10.5), folded
  * into *acc: any triggering row triggers, a revocation needs every unit
- * (SUBSET-026 3.13.10.2, ETCS.md 9 general rules). */
+ * (SUBSET-026 3.13.10.2, docs/etcs.md 9 general rules). */
 static void eval_unit(const table *tb, const cycle *c, const unit *u, verdict *acc)
 {
     unsigned rev_cmd = 0, rev_st = 0;
@@ -277,7 +277,7 @@ static void eval_unit(const table *tb, const cycle *c, const unit *u, verdict *a
     acc->n_units++;
 }
 
-/* The front a target's limits are compared with (ETCS.md 7.3, 7.4). */
+/* The front a target's limits are compared with (docs/etcs.md 7.3, 7.4). */
 static double front_for(const bc_sup_target *t, const bc_sup_input *in)
 {
     return t->kind == BC_SUP_TARGET_EOA ? in->d_est_front_m : in->d_max_safe_front_m;
@@ -302,7 +302,7 @@ static unsigned flag_if(bool c, unsigned f)
     return c ? f : 0u;
 }
 
-/* "passed X" of an MRSP/LOA target: dmaxsafefront > d_X (ETCS.md 9). */
+/* "passed X" of an MRSP/LOA target: dmaxsafefront > d_X (docs/etcs.md 9). */
 static void target_unit(const bc_sup_target *t, const bc_sup_input *in, unit *ret)
 {
     double f = in->d_max_safe_front_m;
@@ -312,7 +312,7 @@ static void target_unit(const bc_sup_target *t, const bc_sup_input *in, unit *re
                   flag_if(f > t->d_ebi_m, F_EBI);
 }
 
-/* "passed X" of the EOA/SvL pair exactly as ETCS.md 9 defines it:
+/* "passed X" of the EOA/SvL pair exactly as docs/etcs.md 9 defines it:
  * dmaxsafefront > d_X of the SvL or destfront > d_X of the EOA; for the EBI
  * only the SvL's (the EOA has no EBD). */
 static void pair_unit(const pair *pr, const bc_sup_input *in, double vr, unit *ret)
@@ -333,7 +333,7 @@ static void pair_unit(const pair *pr, const bc_sup_input *in, double vr, unit *r
     ret->passed = p;
 }
 
-/* ETCS.md 9: with no release speed, or one >= V_MRSP, Vr = 0. The same
+/* docs/etcs.md 9: with no release speed, or one >= V_MRSP, Vr = 0. The same
  * value decides "a release speed exists" in Table 16 [1] and [2]. */
 static double release_effective(const pair *pr, double vm)
 {
@@ -439,7 +439,7 @@ static int transition(const bc_sup_state *s, const bc_sup_input *in, const pair 
     return 0;
 }
 
-/* SUBSET-026 3.13.10.2 (ETCS.md 9, after Table 16): applied commands are
+/* SUBSET-026 3.13.10.2 (docs/etcs.md 9, after Table 16): applied commands are
  * kept into the new monitoring type, except TCO on leaving TSM and SB on
  * going from TSM to RSM, which are revoked at once. The status is then
  * given by the new type's rules: only an Intervention backed by a kept
@@ -503,7 +503,7 @@ static void collect(const bc_sup_state *s, const bc_sup_input *in, const pair *p
  * wins), SB -> EB conversion without an SB interface or, in TSM, with
  * Q_NVSBTSMPERM = No (the converted EB is revoked like the SB command), and
  * the Intervention status kept while any brake command is applied
- * (SUBSET-026 3.13.10.2, ETCS.md 9 general rules). */
+ * (SUBSET-026 3.13.10.2, docs/etcs.md 9 general rules). */
 static void apply(bc_sup_state *s, const bc_sup_config *cfg, const verdict *v)
 {
     unsigned cmd = (s->tco ? CMD_TCO : 0u) | (s->sb ? CMD_SB : 0u) | (s->eb ? CMD_EB : 0u);
@@ -549,7 +549,7 @@ static bool mrdt_better(const bc_sup_target *a, const bc_sup_target *b)
     return a->v_target_mps < b->v_target_mps;
 }
 
-/* SUBSET-026 3.13.10 MRDT (ETCS.md 9): among the targets whose I is
+/* SUBSET-026 3.13.10 MRDT (docs/etcs.md 9): among the targets whose I is
  * passed, the one with the lowest permitted speed; the incumbent stays
  * until removed or beaten (mrdt_better); then replaced by a target it
  * masks (that target's I at the MRDT's target speed in rear of the MRDT's
@@ -583,7 +583,7 @@ static int mrdt_select(const bc_sup_state *s, const bc_sup_input *in)
     return best;
 }
 
-/* ETCS.md 9: max(d_P(V_target) - dmaxsafefront, 0) for MRSP/LOA;
+/* docs/etcs.md 9: max(d_P(V_target) - dmaxsafefront, 0) for MRSP/LOA;
  * max(min(d_EOA - destfront, d_SvL - dmaxsafefront), 0) for EOA/SvL. */
 static double target_distance(const bc_sup_input *in, const pair *pr, int mrdt)
 {
@@ -601,7 +601,7 @@ static double target_distance(const bc_sup_input *in, const pair *pr, int mrdt)
     return d > 0.0 ? d : 0.0;
 }
 
-/* SUBSET-026 3.13.10.2 (ETCS.md 9), level 2: dminsafefront beyond the EOA
+/* SUBSET-026 3.13.10.2 (docs/etcs.md 9), level 2: dminsafefront beyond the EOA
  * or an LOA. */
 static bool trip_condition(const bc_sup_input *in)
 {

@@ -1,5 +1,5 @@
 /* Supervision of the speed and distance limits (SUBSET-026 3.13.10,
- * shared/docs/ETCS.md section 9): from the train's speed and fronts, the
+ * docs/etcs.md section 9): from the train's speed and fronts, the
  * ceiling speed V_MRSP and the limit locations of each target (computed by
  * lib/etcs/limits for the current speed), decide the monitoring type (CSM,
  * TSM, RSM), the supervision status, the train-interface commands (TCO, SB,
@@ -11,7 +11,7 @@
  * docs/supervision.md.
  *
  * Units: speeds in m/s (>= 0), locations in m counted from the on-board
- * reference in the running direction (ETCS.md 0). A limit location that does
+ * reference in the running direction (docs/etcs.md 0). A limit location that does
  * not exist (a limit beyond its ceiling cut, an SBI inside the release speed
  * area, an RSM start that does not derive from this target) is +INFINITY:
  * it is never passed. NaN is never a valid input. */
@@ -69,13 +69,13 @@ typedef struct bc_sup_target {
                                the MRDT candidates */
     double d_target_m;      /* the target location (EOA, SvL, LOA, MRSP start) */
     double d_i_m, d_p_m, d_w_m, d_sbi_m;
-    double d_ebi_m;                         /* ignored for an EOA (it has no EBD) */
-    double d_p_vt_m;                        /* d_P evaluated at V_est = V_target (ETCS.md 7.8): the
-                                               MRSP/LOA target distance, and the MRDT's P for masking */
-    double d_rsm_m;                         /* EOA/SvL: the start of release speed monitoring if it
-                                               derives from this target's SBI (EOA: SBI1, SvL: SBI2);
-                                               +INFINITY otherwise. Giving both is allowed: passing
-                                               either one is the most restrictive choice of ETCS.md 8 */
+    double d_ebi_m;  /* ignored for an EOA (it has no EBD) */
+    double d_p_vt_m; /* d_P evaluated at V_est = V_target (docs/etcs.md 7.8): the
+                        MRSP/LOA target distance, and the MRDT's P for masking */
+    double d_rsm_m;  /* EOA/SvL: the start of release speed monitoring if it
+                        derives from this target's SBI (EOA: SBI1, SvL: SBI2);
+                        +INFINITY otherwise. Giving both is allowed: passing
+                        either one is the most restrictive choice of docs/etcs.md 8 */
     double d_i_at_vt_m[BC_SUP_MAX_TARGETS]; /* [j]: d_I of this target evaluated
                          at the target speed of targets[j] (for masking when
                          targets[j] is the MRDT); +INFINITY = not computed,
@@ -108,7 +108,7 @@ typedef struct bc_sup_output {
     bool tco, sb, eb;         /* train-interface commands, after the SB -> EB
                                  conversion (sb is never true without an SB interface) */
     int mrdt_index;           /* index into input targets; -1 (always in CSM) if none */
-    double target_distance_m; /* of the MRDT (ETCS.md 9), >= 0; 0 if none */
+    double target_distance_m; /* of the MRDT (docs/etcs.md 9), >= 0; 0 if none */
     bool trip;                /* level 2 trip condition: dminsafefront beyond the
                                  EOA or an LOA location (the trip itself is not
                                  handled here) */

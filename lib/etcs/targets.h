@@ -1,5 +1,5 @@
 /* The daemon-facing entry of the ETCS curves: every curve and limit for a
- * target list (SUBSET-026 3.13.8, 3.13.9; shared/docs/ETCS.md sections 5-8)
+ * target list (SUBSET-026 3.13.8, 3.13.9; docs/etcs.md sections 5-8)
  * rebuilt into caller-provided memory, and the limits of the current train
  * state for each target. Which target is most restrictive, and what the
  * train must do, is decided by the supervision (etcs/supervise.h).

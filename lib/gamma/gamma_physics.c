@@ -16,7 +16,7 @@
  * A step model with values A_k reproduces D exactly when A_k equals the
  * chord (u_j+1 - u_j) / (D_j+1 - D_j), u = v^2 / 2, on every grid interval:
  * taking on each step the smallest chord makes the step model's distance
- * from every node at least D (ETCS.md 1.2 and 5: A_brake is the
+ * from every node at least D (docs/etcs.md 1.2 and 5: A_brake is the
  * deceleration at the current speed V, integrated along the curve). */
 #include "gamma/gamma_physics.h"
 

@@ -1,6 +1,6 @@
 /* Gamma braking models derived from a train's physics (design note
  * docs/gamma-physics.md): for a train that has no brake percentage, the
- * train data a gamma train gives the on-board (shared/docs/ETCS.md 1.2,
+ * train data a gamma train gives the on-board (docs/etcs.md 1.2,
  * the train data of SUBSET-026 3.13): A_brake_emergency(V) and A_brake_service(V) as
  * step functions of speed, the equivalent build-up times T_brake_emergency
  * and T_brake_service, and Kdry_rst(V, EBCL) at the ten M_NVEBCL confidence
@@ -21,7 +21,7 @@
  * bit-identical results. bc_gamma_physics_derive() and _validate() allocate
  * (they are preparation steps, never part of the daemon's cycle); the other
  * functions do not. Speeds in m/s, step keys in m/s computed once from the
- * km/h grid (ETCS.md 12, pitfall 1). */
+ * km/h grid (docs/etcs.md 12, pitfall 1). */
 #ifndef BC_GAMMA_GAMMA_PHYSICS_H
 #define BC_GAMMA_GAMMA_PHYSICS_H
 

@@ -1,4 +1,4 @@
-/* can-utils candump log lines (FORMATS.md section 2). The grammar is the one
+/* can-utils candump log lines (docs/formats.md section 2). The grammar is the one
  * of can-utils lib.c parse_canframe() and of candump.c's log output, made
  * strict where can-utils is lax (it ignores what follows 8 data bytes, takes
  * 3 hex digits up to FFF and lets an 8-digit id set the RTR bit): a replay

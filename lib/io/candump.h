@@ -1,5 +1,5 @@
 /* CAN logs in the can-utils format written by `candump -l` and read by
- * `canplayer` (shared/docs/FORMATS.md section 2), one frame per line:
+ * `canplayer` (docs/formats.md section 2), one frame per line:
  *
  *   (1436509052.249713) can0 123#DEADBEEF          classic, 11-bit id
  *   (1436509052.250021) can0 1F334455#1122334455667788   classic, 29-bit id

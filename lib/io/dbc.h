@@ -1,4 +1,4 @@
-/* CAN signal databases in the DBC format (FORMATS.md section 3), the subset
+/* CAN signal databases in the DBC format (docs/formats.md section 3), the subset
  * that Vector CANdb++ and cantools write:
  *
  *   VERSION "..."            kept

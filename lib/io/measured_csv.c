@@ -1,4 +1,4 @@
-/* Measured-run CSV v1 reader (FORMATS.md section 1; the rules and the room
+/* Measured-run CSV v1 reader (docs/formats.md section 1; the rules and the room
  * the format leaves are decided in measured_csv.h). One pass over the text,
  * line by line; the rows go into an array grown geometrically (a run at
  * 1 kHz for 100 s is 100k rows), everything else into the result struct.

@@ -1,4 +1,4 @@
-/* Measured braking runs, CSV version 1 (shared/docs/FORMATS.md section 1):
+/* Measured braking runs, CSV version 1 (docs/formats.md section 1):
  * what a data-acquisition system exports after a braking test, and what
  * `bcurve stop --trace` writes.
  *
@@ -61,7 +61,7 @@
 #define BC_MEASURED_ERR_MAX 512                      /* enough for every message */
 #define BC_MEASURED_MAX_FILE_BYTES ((size_t)1 << 30) /* bc_measured_run_read */
 
-/* The columns the format defines, in the order of FORMATS.md. */
+/* The columns the format defines, in the order of docs/formats.md. */
 typedef enum bc_measured_col {
     BC_MEASURED_T_S = 0,
     BC_MEASURED_V_MPS,

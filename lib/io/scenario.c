@@ -1,4 +1,4 @@
-/* Scenario reader, format "brakecurve-scenario/1" (shared/docs/SCENARIO.md,
+/* Scenario reader, format "brakecurve-scenario/1" (docs/scenario.md,
  * which is authoritative: every key, default and rule below comes from it;
  * the ranges it leaves open are listed in scenario.h).
  *
@@ -35,7 +35,7 @@ int bc__scen_enter(bc__jctx *c, json_t *obj, const char *key, int required, cons
     return rc;
 }
 
-/* --- national values, train state, options (SCENARIO.md 4, 6, 7) ---------- */
+/* --- national values, train state, options (docs/scenario.md 4, 6, 7) ---------- */
 
 static int read_national_values(bc__jctx *c, json_t *o, bc_national_values *nv)
 {
@@ -111,7 +111,7 @@ static int read_options(bc__jctx *c, json_t *o, bc_etcs_options *opt)
     return 0;
 }
 
-/* --- track (SCENARIO.md 5) ------------------------------------------------- */
+/* --- track (docs/scenario.md 5) ------------------------------------------------- */
 
 /* A location list (strictly increasing from_m) obj[key] into from[] and
  * value[] (km/h values converted to m/s); *ret_n entries. */
@@ -169,7 +169,7 @@ static int read_profiles(bc__jctx *c, json_t *o, bc_track *tr)
 }
 
 /* An "mrsp" target: the MRSP with the train's maximum speed must drop to the
- * target speed at the target location (SCENARIO.md 5). */
+ * target speed at the target location (docs/scenario.md 5). */
 static int check_mrsp_drop(bc__jctx *c, const bc_track *tr, double vmax_mps, double kmh)
 {
     char a[32], b[32];

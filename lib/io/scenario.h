@@ -1,11 +1,11 @@
 /* Scenario files (`"format": "brakecurve-scenario/1"`, JSON): one ETCS
- * braking-to-target situation, specified in shared/docs/SCENARIO.md (the
- * authoritative format; the model behind the fields is shared/docs/ETCS.md).
+ * braking-to-target situation, specified in docs/scenario.md (the
+ * authoritative format; the model behind the fields is docs/etcs.md).
  *
- * Reading validates everything SCENARIO.md requires and fills in every
+ * Reading validates everything docs/scenario.md requires and fills in every
  * default: km/h are converted to m/s once, here (step keys included), absent
  * national values take their A.3.2 defaults, an absent nominal rotating mass
- * and a null A_NVMAXREDADHn become NaN. Besides the rules of SCENARIO.md the
+ * and a null A_NVMAXREDADHn become NaN. Besides the rules of docs/scenario.md the
  * reader checks the data ranges below (SUBSET-026 A.3.11 / 7.5 where they
  * give one):
  *   length_m (0, 4095], max_speed_kmh (0, 600], speeds in km/h [0, 600]

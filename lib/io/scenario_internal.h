@@ -35,7 +35,7 @@
 int bc__scen_enter(bc__jctx *c, json_t *obj, const char *key, int required, const char *expected,
                    json_t **ret);
 
-/* The "train" object o (SCENARIO.md 3) into *t; nv (read before) gives
+/* The "train" object o (docs/scenario.md 3) into *t; nv (read before) gives
  * Q_NVGUIPERM. The path is at o. */
 int bc__scen_read_train(bc__jctx *c, json_t *o, const bc_national_values *nv, bc_etcs_train *t);
 

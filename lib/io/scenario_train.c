@@ -1,4 +1,4 @@
-/* Scenario reader, the train (SCENARIO.md 3, docs/scenario.md): lambda or
+/* Scenario reader, the train (docs/scenario.md 3, docs/scenario.md): lambda or
  * gamma braking description, its step lists, the conversion model's limits,
  * the normal service model (scenario_internal.h). */
 #include "io/scenario_internal.h"
@@ -9,7 +9,7 @@
 
 #include "physics/units.h"
 
-/* Conversion model limits (SUBSET-026 3.13.3, ETCS.md 2.1). */
+/* Conversion model limits (SUBSET-026 3.13.3, docs/etcs.md 2.1). */
 #define LAMBDA_MIN_PCT 30.0
 #define LAMBDA_MAX_PCT 250.0
 #define LAMBDA_VMAX_KMH 200.0
@@ -23,7 +23,7 @@
 
 static const char *const position_names[] = {"passenger_P", "freight_P", "freight_G"};
 
-/* --- step lists (SCENARIO.md 1) -------------------------------------------- */
+/* --- step lists (docs/scenario.md 1) -------------------------------------------- */
 
 typedef struct step_kind {
     const char *key;      /* "v_from_kmh" (km/h, stored in m/s) or "l_from_m" */
@@ -123,7 +123,7 @@ static int read_steps_at(bc__jctx *c, json_t *obj, const char *key, const step_k
     return 1;
 }
 
-/* --- train (SCENARIO.md 3) -------------------------------------------------- */
+/* --- train (docs/scenario.md 3) -------------------------------------------------- */
 
 #define MODEL_EXPECTED "an object {\"steps\", \"t_build_up_s\", \"t_react_s\"?}"
 
@@ -141,7 +141,7 @@ static int read_brake_model(bc__jctx *c, json_t *obj, const char *key, bc_brake_
     m->t_react_s = m->t_build_up_s; /* no 4.0.0 reduction */
     TRY(bc__jget_number(c, o, "t_react_s", DURATION, 0, &m->t_react_s));
     if (m->t_react_s > m->t_build_up_s) {
-        /* T_brake_build_up = T_brake_react + 0.5 T_brake_increase (ETCS.md 1.2) */
+        /* T_brake_build_up = T_brake_react + 0.5 T_brake_increase (docs/etcs.md 1.2) */
         bc__jfmt_double(m->t_react_s, a, sizeof a);
         bc__jfmt_double(m->t_build_up_s, b, sizeof b);
         return bc__jerr_at(c, "t_react_s", -EINVAL, "t_react_s <= t_build_up_s",
@@ -185,7 +185,7 @@ static int read_gamma(bc__jctx *c, json_t *o, bc_gamma_train *g)
     return 0;
 }
 
-/* The conversion model must apply (ETCS.md 2.1); obj is train.lambda. */
+/* The conversion model must apply (docs/etcs.md 2.1); obj is train.lambda. */
 static int read_lambda(bc__jctx *c, json_t *o, bc_lambda_train *l)
 {
     static const char *const keys[] = {"brake_percentage", "brake_position"};
@@ -209,7 +209,7 @@ static int read_lambda(bc__jctx *c, json_t *o, bc_lambda_train *l)
     "a number, " STEPS_OF(5, "v_from_kmh", "k") " or {\"a\", \"b\", \"a_nvp12_mps2\", "            \
                                                 "\"a_nvp23_mps2\"}"
 
-/* The a/b form of Kv_int (ETCS.md 4.2), current path train.kv_int. */
+/* The a/b form of Kv_int (docs/etcs.md 4.2), current path train.kv_int. */
 static int read_kv_ab(bc__jctx *c, json_t *o, bc_kv_int *kv)
 {
     static const char *const keys[] = {"a", "b", "a_nvp12_mps2", "a_nvp23_mps2"};
@@ -286,7 +286,7 @@ static int read_lambda_factors(bc__jctx *c, json_t *o, bc_lambda_train *l)
     return 0;
 }
 
-/* Speed and length limits of the conversion model (ETCS.md 2.1), at train. */
+/* Speed and length limits of the conversion model (docs/etcs.md 2.1), at train. */
 static int check_conversion_limits(bc__jctx *c, const bc_lambda_train *l, double length_m,
                                    double vmax_kmh)
 {

@@ -12,7 +12,7 @@
 #include "physics/units.h"
 
 /* Speeds in messages are km/h rounded to 1e-9 km/h, like the scenario's
- * grid (SCENARIO.md 8): they were computed once from km/h. */
+ * grid (docs/scenario.md 8): they were computed once from km/h. */
 #define KMH_ROUND 1e9
 
 static const char *derive_reason(int rc)

@@ -9,7 +9,7 @@
  * speed with a fixed seed (the same files give the same model), and
  * bc_gamma_physics_apply. In lib/montecarlo because the refit simulates
  * stops. The ETCS train must still meet the scenario's
- * ranges with the train file's length (SCENARIO.md 3, docs/scenario.md):
+ * ranges with the train file's length (docs/scenario.md 3, docs/scenario.md):
  * length in (0, 4095] m, antenna offset at most the length. */
 #ifndef BC_MONTECARLO_TRAIN_MODEL_H
 #define BC_MONTECARLO_TRAIN_MODEL_H

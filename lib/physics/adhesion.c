@@ -1,4 +1,4 @@
-/* Wheel-rail adhesion limit versus speed: the eight models of MODEL.md
+/* Wheel-rail adhesion limit versus speed: the eight models of docs/model.md
  * section 5. The formulas take v in km/h (as published); the API takes m/s
  * and converts once at the entry of bc_adhesion_mu. */
 #include "physics/adhesion.h"
@@ -20,7 +20,7 @@ static const char *const model_names[BC_ADHESION_MODELS] = {
     [BC_ADHESION_RENFE] = "renfe",
 };
 
-/* Typical dry-rail standstill values, MODEL.md section 5 table (RENFE's
+/* Typical dry-rail standstill values, docs/model.md section 5 table (RENFE's
  * published span 0.26-0.31 is represented by 0.29, as adhesion.h states). */
 static const double typical_mu0[BC_ADHESION_MODELS] = {
     [BC_ADHESION_NONE] = 0.0,
@@ -45,7 +45,7 @@ static int has_explicit_mu0(bc_adhesion_model m)
     return m == BC_ADHESION_BOCHET || m == BC_ADHESION_ITALIAN || m == BC_ADHESION_RENFE;
 }
 
-/* Every model of MODEL.md section 5 has the form
+/* Every model of docs/model.md section 5 has the form
  *   mu(v) = f (a + b / (c + d v)),  v in km/h,
  * with f = mu0 for the models that carry mu0 as a factor, else 1:
  *   bochet            mu0 / (1 + 0.03 v/3.6)      a 0       b 1    c 1    d 0.03/3.6
@@ -103,7 +103,7 @@ double bc_adhesion_typical_mu0(bc_adhesion_model m)
     return model_valid(m) ? typical_mu0[m] : 0.0;
 }
 
-/* MODEL.md section 5: a rail condition is its standstill value mu0. Models
+/* docs/model.md section 5: a rail condition is its standstill value mu0. Models
  * with an explicit mu0 take it as their factor; the others are multiplied by
  * mu0 / mu_model(0) so the curve keeps its shape. */
 int bc_adhesion_init(bc_adhesion *ret, bc_adhesion_model model, double mu0)

@@ -1,4 +1,4 @@
-/* Wheel-rail adhesion limit versus speed (MODEL.md section 5).
+/* Wheel-rail adhesion limit versus speed (docs/model.md section 5).
  *
  * mu_adh(v), the largest usable adhesion, for eight published models. A rail
  * condition is set by the standstill value mu0: models with an explicit mu0
@@ -35,7 +35,7 @@ typedef struct bc_adhesion {
 int bc_adhesion_model_from_name(const char *name, bc_adhesion_model *ret);
 const char *bc_adhesion_model_name(bc_adhesion_model m);
 
-/* The typical dry-rail mu0 of MODEL.md's table (bochet 0.31, italian 0.33,
+/* The typical dry-rail mu0 of docs/model.md's table (bochet 0.31, italian 0.33,
  * zhang 0.31, chinese-diesel 0.33, chinese-electric 0.36, german 0.33,
  * japanese 0.32, renfe 0.29); 0 for NONE. */
 double bc_adhesion_typical_mu0(bc_adhesion_model m);

@@ -1,5 +1,5 @@
 /* Brake-cylinder pressure build-up models and EN 14531-1 response times
- * (MODEL.md section 3). */
+ * (docs/model.md section 3). */
 #include "physics/cylinder.h"
 
 #include <errno.h>

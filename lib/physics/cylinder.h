@@ -1,4 +1,4 @@
-/* Brake-cylinder pressure build-up (MODEL.md section 3). Times are measured
+/* Brake-cylinder pressure build-up (docs/model.md section 3). Times are measured
  * from the instant the command reaches the vehicle (bc_pipe_arrival_s). */
 #ifndef BC_PHYSICS_CYLINDER_H
 #define BC_PHYSICS_CYLINDER_H

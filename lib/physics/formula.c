@@ -1,4 +1,4 @@
-/* Empirical stopping-distance formulas (MODEL.md section 6). The readings
+/* Empirical stopping-distance formulas (docs/model.md section 6). The readings
  * chosen where the published form is ambiguous, their sources and the ADE 19
  * consistency check are in docs/formulas.md; keep the two in step.
  *
@@ -15,7 +15,7 @@
 #include <stddef.h>
 #include <string.h>
 
-/* Published defaults (MODEL.md section 6, ade19-railcar.md). */
+/* Published defaults (docs/model.md section 6, ade19-railcar.md). */
 #define PEDELUCK_F_DEFAULT 0.10
 #define CM26_F_DEFAULT 0.157
 #define MINDEN_PSI_DEFAULT 1.0

@@ -1,4 +1,4 @@
-/* Empirical stopping-distance formulas (MODEL.md section 6): comparators that
+/* Empirical stopping-distance formulas (docs/model.md section 6): comparators that
  * need a braking percentage identified from tests. v in km/h, lambda in %,
  * gradient i in per mille (uphill positive), result in m. Each has a range it
  * was made for; bc_formula_eval reports whether the inputs are inside it, and

@@ -1,4 +1,4 @@
-/* Shoe / pad friction laws (MODEL.md section 4; design note docs/friction.md).
+/* Shoe / pad friction laws (docs/model.md section 4; design note docs/friction.md).
  * Pure functions: no state, no allocation. */
 #include "physics/friction.h"
 
@@ -57,7 +57,7 @@ const char *bc_friction_bound_name(bc_friction_bound b)
     return bound_valid(b) ? bound_names[b] : NULL;
 }
 
-/* ADE 19 railcar identification (MODEL.md section 4). */
+/* ADE 19 railcar identification (docs/model.md section 4). */
 bc_cast_iron bc_cast_iron_default(void)
 {
     return (bc_cast_iron){
@@ -135,7 +135,7 @@ static int interval_quantile(double confidence, double dof, double *ret_t)
     return bc_student_t_quantile(0.5 + 0.5 * confidence, dof, ret_t);
 }
 
-/* MODEL.md section 4: confidence interval of the mean line and prediction
+/* docs/model.md section 4: confidence interval of the mean line and prediction
  * interval of one new observation, for an ordinary least-squares line. */
 int bc_friction_fit_eval(const bc_friction_fit *fit, double v_mps, bc_friction_bound bound,
                          double confidence, double *ret_mu)

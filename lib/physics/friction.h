@@ -1,4 +1,4 @@
-/* Shoe / pad friction (MODEL.md section 4).
+/* Shoe / pad friction (docs/model.md section 4).
  *
  * Three kinds of law:
  *  - cast iron, Karwatzki type: mu = s * k1 (1 + k2 v)/(1 + k3 v) * (1 + k4 p)/(1 + k5 p),
@@ -109,7 +109,7 @@ int bc_friction_table_eval(const bc_friction_table *t, double v_mps, bc_friction
 typedef struct bc_friction_law {
     bc_friction_kind kind;
     bc_mu_basis basis; /* cast iron is always instantaneous */
-    double scale;      /* multiplies every value (s_mu of MODEL.md) */
+    double scale;      /* multiplies every value (s_mu of docs/model.md) */
     double cv;         /* laws without intervals: relative standard deviation of
                           one vehicle's friction (train file "cv"); 0: none */
     union {

@@ -1,5 +1,5 @@
 /* One stop of one train: EN 14531 fixed-step integration over the whole
- * train (MODEL.md section 1), with a precomputed stop plan.
+ * train (docs/model.md section 1), with a precomputed stop plan.
  *
  * The cylinder pressures do not depend on the train's speed, so the plan
  * computes, once per (train, mode, demand, dt), the pressure part of every

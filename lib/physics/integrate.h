@@ -1,4 +1,4 @@
-/* One stop of one train: EN 14531 fixed-step integration (MODEL.md section 1).
+/* One stop of one train: EN 14531 fixed-step integration (docs/model.md section 1).
  *
  *   M_e dv/dt = -(F_b(t, v) + R(v) + M g i/1000 + F_curve)
  *   v[j+1] = v[j] - a[j] dt,  s[j+1] = s[j] + v[j] dt - a[j] dt^2 / 2,

@@ -1,5 +1,5 @@
 /* Brake pipe: command propagation and the pipe-to-cylinder mapping
- * (MODEL.md section 3). */
+ * (docs/model.md section 3). */
 #include "physics/pipe.h"
 
 #include <errno.h>

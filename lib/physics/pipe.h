@@ -1,4 +1,4 @@
-/* Brake pipe of an indirect air brake (MODEL.md section 3).
+/* Brake pipe of an indirect air brake (docs/model.md section 3).
  *
  * The driver's brake valve sits at the front of the train. A brake command
  * given at t = 0 reaches the valve's output after valve_delay_s and travels

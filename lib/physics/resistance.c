@@ -1,4 +1,4 @@
-/* Running, gradient and curve resistance (MODEL.md section 1). */
+/* Running, gradient and curve resistance (docs/model.md section 1). */
 #include "physics/resistance.h"
 
 #include "physics/units.h"
@@ -33,7 +33,7 @@ double bc_gradient_force_n(double mass_kg, double grad_permille)
     return mass_kg * BC_G_MPS2 * grad_permille / 1000.0;
 }
 
-/* Per-mille curve resistance 600 / R (MODEL.md section 1). */
+/* Per-mille curve resistance 600 / R (docs/model.md section 1). */
 double bc_curve_force_n(double mass_kg, double radius_m)
 {
     if (isnan(radius_m))

@@ -1,4 +1,4 @@
-/* Running, gradient and curve resistance (MODEL.md section 1). Forces are
+/* Running, gradient and curve resistance (docs/model.md section 1). Forces are
  * positive when they oppose motion. */
 #ifndef BC_PHYSICS_RESISTANCE_H
 #define BC_PHYSICS_RESISTANCE_H
@@ -20,7 +20,7 @@ bc_davis bc_davis_add(bc_davis x, bc_davis y);
  * helps braking). Uses the static mass, not the rotating-mass equivalent. */
 double bc_gradient_force_n(double mass_kg, double grad_permille);
 
-/* Curve resistance M g (600 / R) / 1000 (MODEL.md section 1, per-mille form,
+/* Curve resistance M g (600 / R) / 1000 (docs/model.md section 1, per-mille form,
  * R in m). radius_m <= 0 or infinite means straight track: 0. */
 double bc_curve_force_n(double mass_kg, double radius_m);
 

@@ -1,5 +1,5 @@
 /* Derived quantities of a train: positions along the brake pipe, masses,
- * resistance (MODEL.md section 1). */
+ * resistance (docs/model.md section 1). */
 #include "physics/train.h"
 
 #include <errno.h>

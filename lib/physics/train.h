@@ -1,5 +1,5 @@
 /* A train as the physics sees it: vehicles in order from the front, their
- * brakes, friction laws and resistance (MODEL.md sections 1-5). Fixed-size so
+ * brakes, friction laws and resistance (docs/model.md sections 1-5). Fixed-size so
  * that a train can live in caller memory without allocation. Filled by the
  * train-file reader (lib/io/train_file.h) or by code. */
 #ifndef BC_PHYSICS_TRAIN_H

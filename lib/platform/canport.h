@@ -7,7 +7,7 @@
  *  - SocketCAN raw socket (PF_CAN, SOCK_RAW, CAN_RAW) bound to one
  *    interface (or all), with kernel id/mask filters, error frames, kernel
  *    receive timestamps (SO_TIMESTAMPNS) and optional CAN FD;
- *  - candump log (FORMATS.md section 2) read through lib/io/candump.h and
+ *  - candump log (docs/formats.md section 2) read through lib/io/candump.h and
  *    delivered frame by frame at its timestamp relative to the first,
  *    paced by a struct bc_clock (simulated clock: as fast as possible; real
  *    clock: real time, or `speed` times faster);

@@ -1,5 +1,5 @@
 /* The clock interface of lib/platform: the one place above the kernel where
- * time is read and slept on (STYLE.md, "pure core, thin edges"). Code above
+ * time is read and slept on (docs/style.md, "pure core, thin edges"). Code above
  * lib/platform takes a `struct bc_clock *` and never calls clock_gettime or
  * clock_nanosleep itself, so the daemon's fixed-step loop runs unchanged on
  * the real monotonic clock and on the simulated clock of an

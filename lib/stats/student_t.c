@@ -1,4 +1,4 @@
-/* Student-t distribution for the friction regression intervals (MODEL.md
+/* Student-t distribution for the friction regression intervals (docs/model.md
  * section 4). Everything here is a pure function of its arguments: the
  * log-gamma and log-beta functions are computed locally (no lgamma(), whose
  * glibc version writes the global signgam), so the module has no state and

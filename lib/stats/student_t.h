@@ -1,5 +1,5 @@
 /* Student-t distribution: CDF and quantiles, for the confidence and
- * prediction intervals of friction regressions (MODEL.md section 4).
+ * prediction intervals of friction regressions (docs/model.md section 4).
  * Pure functions, no allocation, deterministic. */
 #ifndef BC_STATS_STUDENT_T_H
 #define BC_STATS_STUDENT_T_H

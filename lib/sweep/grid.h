@@ -1,4 +1,4 @@
-/* The sweep's grid and its shards (MODEL.md section 8, docs/sweep.md).
+/* The sweep's grid and its shards (docs/model.md section 8, docs/sweep.md).
  *
  * Three axes: wagons, friction coefficient, maximum traction. An axis holds
  * integer units (wagons: 1; friction: 1e-6; traction: 1e-6 kN) so that a

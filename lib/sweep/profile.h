@@ -1,4 +1,4 @@
-/* Speed profile of a sweep ride (MODEL.md section 8: "train ride driven by a
+/* Speed profile of a sweep ride (docs/model.md section 8: "train ride driven by a
  * speed profile, max speed over time"; format in docs/sweep.md).
  *
  * The file is text, CSV:

@@ -112,7 +112,7 @@ static uint64_t ride_seed(uint64_t seed, const bc_sweep_ride_input *in)
 }
 
 /* Controller, pipe, cylinders and forces at the current step (time and
- * speed already set): MODEL.md sections 3, 5 and 8. */
+ * speed already set): docs/model.md sections 3, 5 and 8. */
 static void forces_now(bc_sweep_ride *r);
 
 int bc_sweep_ride_init(bc_sweep_ride *ret, const bc_sweep_config *cfg,

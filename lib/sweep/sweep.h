@@ -1,4 +1,4 @@
-/* One ride of the data-generation study (MODEL.md section 8, design note
+/* One ride of the data-generation study (docs/model.md section 8, design note
  * docs/sweep.md): a freight train of 1..40 wagons drawn from a seeded pool
  * of 500, driven along a speed profile by a two-point controller, with
  * brake-pipe propagation, rate-limited cylinder fill, an adhesion limit on
@@ -9,7 +9,7 @@
  * only on its inputs, the configuration, the profile, the pool and the seed,
  * never on which thread, shard or sub-range runs it.
  *
- * Step scheme (EN 14531, MODEL.md section 1): the state at step j (time
+ * Step scheme (EN 14531, docs/model.md section 1): the state at step j (time
  * j dt) holds v_j, s_j, the cylinder pressures and the forces computed from
  * them, and a_j = (F_trac - F_brake - R(v_j)) / M_e; the step to j + 1 is
  *   v_{j+1} = v_j + a_j dt,   s_{j+1} = s_j + v_j dt + a_j dt^2 / 2,

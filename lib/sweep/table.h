@@ -1,4 +1,4 @@
-/* The tables `bcurve sweep` writes (FORMATS.md section 5, docs/sweep.md):
+/* The tables `bcurve sweep` writes (docs/formats.md section 5, docs/sweep.md):
  * their schemas (column name, unit, type) and the rendering of one row as
  * CSV text into a growing buffer. Column names carry their unit (v_mps,
  * f_trac_max_n); the manifest repeats the units. */

@@ -2,7 +2,7 @@
 # Slurm job array for `bcurve sweep` (docs/sweep.md, "Slurm"): each array
 # task runs one shard; the shards together are the whole sweep.
 #
-#   SWEEP_OUT=/shared/sweep SWEEP_PROFILE=/shared/freight-1h.csv \
+#   SWEEP_OUT=/scratch/sweep SWEEP_PROFILE=/scratch/freight-1h.csv \
 #     sbatch --array=1-100 sim-feeds/cluster/sweep-array.sbatch [SWEEP OPTIONS...]
 #
 # The shard of a task is I/N with N = SLURM_ARRAY_TASK_COUNT and

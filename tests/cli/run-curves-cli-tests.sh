@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Command-line contract of `bcurve curves` (shared/docs/SCENARIO.md 8):
+# Command-line contract of `bcurve curves` (docs/scenario.md 8):
 # options, exit codes, one-line errors with nothing on stdout, the grid, the
 # number formats, the JSON and SVG forms.
 # Usage: run-curves-cli-tests.sh BCURVE REFERENCE_DIR
@@ -77,7 +77,7 @@ expect_exit 0 "grid 0.1:0.3:0.1 (1e-9 tolerance)" "$BC" curves "$CASE" --speeds 
 [ "$(wc -l < "$TMP/out")" -eq 4 ] && ok "0.1:0.3:0.1 has 3 rows" || bad "0.1:0.3:0.1 rows: $(wc -l < "$TMP/out")"
 expect_exit 0 "--speeds=" "$BC" curves "$CASE" --speeds=100:100:1 --format=csv
 row=$(sed -n 2p "$TMP/out")
-case "$row" in 100,0.826000,0.826000,467.07*,467.07*,762.35*,467.07*,762.35*,762.35*,817.9*,873.46*,1282.35*) ok "100 km/h row (ETCS.md 7.7)" ;; *) bad "100 km/h row: $row" ;; esac
+case "$row" in 100,0.826000,0.826000,467.07*,467.07*,762.35*,467.07*,762.35*,762.35*,817.9*,873.46*,1282.35*) ok "100 km/h row (docs/etcs.md 7.7)" ;; *) bad "100 km/h row: $row" ;; esac
 awk -F, 'NR > 1 { for (k = 4; k <= NF; k++) if ($k != "" && $k !~ /^-?[0-9]+\.[0-9][0-9][0-9]$/) exit 1 }' "$TMP/out" \
   && ok "distances %.3f" || bad "distance format"
 derive v4 's/"baseline": "3.3.0"/"baseline": "4.0.0"/'

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Command-line contract of `bcurve montecarlo`: the --json keys, the same
 # output for any --threads, the KORAIL mean and sd against the campaign
-# (shared/reference/korail-freight.md: 754.9 m, 38.25 m; tolerances 5 % and
+# (tests/data/reference/korail-freight.md: 754.9 m, 38.25 m; tolerances 5 % and
 # 50 % as in the issue) with every source sampled, --sources, the curve
 # check (--check-curve: keys, methods, exit 0 / 3), the SVG file, exit 2 on
 # bad arguments.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# One ERA-tool reference case (shared/reference/etcs/README.md, "How to
+# One ERA-tool reference case (tests/data/etcs/README-reference.md, "How to
 # compare"): run `bcurve curves CASE.json --speeds 0:200:5` and compare every
 # row of CASE.expected.csv with the output row of the same V_kmh:
 # distances (*_m) within 0.25 m, decelerations (*_mps2) within 0.001 m/s^2,

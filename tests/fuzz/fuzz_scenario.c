@@ -1,7 +1,7 @@
 /* libFuzzer target for the scenario reader (lib/io/scenario.c).
  *
  * Input: the document. Seed corpus: the ERA reference cases in
- * shared/reference/etcs. The reader must never crash, leak or read out of
+ * tests/data/etcs. The reader must never crash, leak or read out of
  * bounds, must leave a one-line message on failure, and a scenario it accepts
  * must satisfy the invariants of lib/etcs/model.h (step lists of 1 to 7 or 5
  * entries from exactly 0, strictly increasing; profiles within

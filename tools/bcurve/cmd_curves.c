@@ -1,6 +1,6 @@
 /* bcurve curves: the ETCS braking curves and supervision limits of one
- * scenario over a speed grid (shared/docs/SCENARIO.md 8; the model is
- * lib/etcs/limits.h, shared/docs/ETCS.md). Everything is computed before the
+ * scenario over a speed grid (docs/scenario.md 8; the model is
+ * lib/etcs/limits.h, docs/etcs.md). Everything is computed before the
  * first byte is written, so that an error leaves stdout empty. */
 #include <errno.h>
 #include <jansson.h>
@@ -23,7 +23,7 @@
  * km/h, and far above any train speed. */
 #define MAX_ROWS 200001
 #define MAX_SPEED_KMH 1000.0
-/* SCENARIO.md 8: i = 0 .. floor((TO - FROM)/STEP + 1e-9), V rounded to
+/* docs/scenario.md 8: i = 0 .. floor((TO - FROM)/STEP + 1e-9), V rounded to
  * 1e-9 km/h. */
 #define GRID_EPS 1e-9
 #define GRID_ROUND 1e9
@@ -104,7 +104,7 @@ static int parse_speeds(const char *text, grid *ret)
     return 0;
 }
 
-/* --- number formats (SCENARIO.md 8) -------------------------------------- */
+/* --- number formats (docs/scenario.md 8) -------------------------------------- */
 
 /* "%.Nf" without a negative zero. */
 static void fmt_fixed(char *buf, size_t len, double x, int decimals)

@@ -1,5 +1,5 @@
-/* bcurve feed: turn a measured run (FORMATS.md section 1, e.g. the --trace of
- * `bcurve stop`) into a candump -l log (FORMATS.md section 2) of the
+/* bcurve feed: turn a measured run (docs/formats.md section 1, e.g. the --trace of
+ * `bcurve stop`) into a candump -l log (docs/formats.md section 2) of the
  * project's CAN feeds, encoded through a DBC by lib/io/bcframes.h, so that
  * the daemon can be driven by a recorded or simulated stop (canplayer, or
  * brakecurved's candump-log CAN port), and/or publish the same values in

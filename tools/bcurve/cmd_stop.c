@@ -1,6 +1,6 @@
 /* bcurve stop: simulate one stop of one train (EN 14531 step integration)
  * and print one JSON object; optionally write the time history as a
- * measured-run CSV (FORMATS.md section 1). */
+ * measured-run CSV (docs/formats.md section 1). */
 #include <errno.h>
 #include <jansson.h>
 #include <math.h>

@@ -1,7 +1,7 @@
-/* bcurve sweep: the data-generation study of MODEL.md section 8 (design
+/* bcurve sweep: the data-generation study of docs/model.md section 8 (design
  * note docs/sweep.md): every ride of a wagons x friction x traction grid
  * along one speed profile, or one shard of it, written as compressed CSV
- * tables with a JSON manifest (FORMATS.md section 5). */
+ * tables with a JSON manifest (docs/formats.md section 5). */
 #include <errno.h>
 #include <jansson.h>
 #include <math.h>

@@ -1,7 +1,7 @@
 /* bcurve curves --format svg: speed over distance before R (R at the
  * right), one polyline per curve / limit, the MRSP as a step line, the
  * release speed and the RSM start, a legend, axes with units and the
- * scenario name as title (SCENARIO.md 8.3; the layout is not part of the
+ * scenario name as title (docs/scenario.md 8.3; the layout is not part of the
  * format). */
 #include <errno.h>
 #include <math.h>

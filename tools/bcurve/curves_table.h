@@ -9,7 +9,7 @@
 
 #include "etcs/limits.h"
 
-/* The columns of SCENARIO.md 8, in output order. */
+/* The columns of docs/scenario.md 8, in output order. */
 enum {
     COL_V,
     COL_A_SAFE,

@@ -18,7 +18,7 @@
 
 #define CMD "curves"
 /* Step keys are printed in km/h rounded to 1e-9 km/h, like the grid
- * (SCENARIO.md 8): they were computed once from km/h (multiples of 5). */
+ * (docs/scenario.md 8): they were computed once from km/h (multiples of 5). */
 #define KMH_ROUND 1e9
 
 /* The ten M_NVEBCL levels as spelled in files and messages. */

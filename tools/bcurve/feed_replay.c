@@ -1,4 +1,4 @@
-/* bcurve feed --replay LOG: pace an existing candump log (FORMATS.md
+/* bcurve feed --replay LOG: pace an existing candump log (docs/formats.md
  * section 2) onto DDS, as the daemon's SpeedPosition and BrakePipe inputs
  * decoded through the DBC, and/or onto a SocketCAN interface as raw
  * frames, with the log's own timing divided by --rate, or as fast as

@@ -1,4 +1,4 @@
-/* The files of one sweep shard (FORMATS.md section 5, docs/sweep.md):
+/* The files of one sweep shard (docs/formats.md section 5, docs/sweep.md):
  *   DIR/rides/PART.csv[.zst], DIR/events/PART.csv[.zst],
  *   DIR/series/PART.csv[.zst] (with a sample interval), and
  *   DIR/manifest/PART.json, PART = part-IIIIII-of-NNNNNN.
