@@ -41,6 +41,7 @@ typedef struct outcome {
     char reason[256];
     int discovered, driver; /* a shape found outside the library, its driver */
     int varies;             /* the first named effect varies between runs */
+    double delta_c;         /* the fitted Davis correction delta C [N/(m/s)^2] */
 } outcome;
 
 static bc_train base;
@@ -114,6 +115,7 @@ static void run_case(int i)
         o->driver = res->discovery.driver;
         o->varies = res->n_variations > 0 && res->variation[0].varies;
         memcpy(o->named, res->named, sizeof o->named);
+        o->delta_c = res->final.effects.davis_delta_c_n_per_mps2;
         const bc_dg_effect_def *defs = bc_dg_effect_defs();
         for (int k = 0; k < cases[i].n_hidden; k++) {
             const bc_dg_effect_param *p = &defs[cases[i].effect[k]].params[cases[i].param[k]];
@@ -238,7 +240,10 @@ int main(void)
         }
     }
     /* effects outside the library: a friction-speed shape, an adhesion
-     * that falls with speed, an extra aerodynamic drag */
+     * that falls with speed, an extra aerodynamic drag (a Davis C 3 and 6
+     * times the train file's: named as running_resistance alone, the
+     * library's delta C) */
+    static const double drag_c[] = {15.0, 7.5};
     int first_outside = n_cases;
     for (uint64_t s = 1; s <= 2; s++) {
         static const double fs[BC_EFFECTS_SHAPE_KNOTS] = {0.10, 0.05, -0.05, -0.15, -0.2,
@@ -249,8 +254,10 @@ int main(void)
         memcpy(cases[i].extra.friction_shape, fs, sizeof fs);
         i = add(0, NULL, 0, 0, NULL, 0, 0, 80010 + s);
         memcpy(cases[i].extra.adhesion_shape, as, sizeof as);
-        i = add(0, NULL, 0, 0, NULL, 0, 0, 80020 + s);
-        cases[i].extra.davis_delta_c_n_per_mps2 = 15.0;
+        for (size_t k = 0; k < sizeof drag_c / sizeof drag_c[0]; k++) {
+            i = add(0, NULL, 0, 0, NULL, 0, 0, 80020 + 10 * k + s);
+            cases[i].extra.davis_delta_c_n_per_mps2 = drag_c[k];
+        }
     }
     /* effects that change between runs: shoes heating through the
      * campaign, a valve losing pressure more from run to run */
@@ -360,19 +367,31 @@ int main(void)
     }
     static const char *const outside_name[] = {
         "friction-speed shape", "adhesion falling with speed", "extra aerodynamic drag"};
-    int outside_ok = 0, n_outside = first_vary - first_outside;
+    int outside_ok = 0, n_outside = first_vary - first_outside, drag_ok = 0, n_drag = 0;
     for (int i = first_outside; i < first_vary; i++) {
         const outcome *o = &results[i];
-        int kind = (i - first_outside) % 3;
-        int drag_named = kind == 2 && o->verdict == BC_DG_NAMED && o->n_named == 1 &&
-                         o->named[0] == bc_dg_effect_find("running_resistance");
-        int ok = o->rc == 0 && (o->verdict == BC_DG_PARTIAL ||
-                                (o->discovered && o->driver == BC_DG_DRIVER_SPEED) || drag_named);
+        const dg_case *c = &cases[i];
+        int kind = c->extra.davis_delta_c_n_per_mps2 != 0.0 ? 2
+                   : c->extra.adhesion_shape[0] != 0.0      ? 1
+                                                            : 0;
+        /* an extra drag is the library's delta C now: named alone, and
+         * its size within 25 % of the truth (the head wind takes a part:
+         * it too grows with speed) */
+        int drag_named = kind == 2 && o->rc == 0 && o->verdict == BC_DG_NAMED && o->n_named == 1 &&
+                         strcmp(defs[o->named[0]].name, "running_resistance") == 0 &&
+                         fabs(o->delta_c - c->extra.davis_delta_c_n_per_mps2) <=
+                             0.25 * c->extra.davis_delta_c_n_per_mps2;
+        int ok = o->rc == 0 && (kind == 2 ? drag_named
+                                          : o->verdict == BC_DG_PARTIAL ||
+                                                (o->discovered && o->driver == BC_DG_DRIVER_SPEED));
         outside_ok += ok;
-        printf("outside %-28s -> %s %s%s, discovered %s%s\n", outside_name[kind],
-               o->rc ? "ERROR" : bc_dg_verdict_name((bc_dg_verdict)o->verdict),
+        n_drag += kind == 2;
+        drag_ok += drag_named;
+        printf("outside %-28s -> %s %s%s, discovered %s, delta C %.3g (true %g)%s\n",
+               outside_name[kind], o->rc ? "ERROR" : bc_dg_verdict_name((bc_dg_verdict)o->verdict),
                o->n_named ? defs[o->named[0]].name : "-", o->n_named > 1 ? " (+more)" : "",
-               o->discovered ? bc_dg_driver_name(o->driver) : "-", ok ? "" : "  <- miss");
+               o->discovered ? bc_dg_driver_name(o->driver) : "-", o->delta_c,
+               c->extra.davis_delta_c_n_per_mps2, ok ? "" : "  <- miss");
     }
     int vary_ok = 0, n_vary = first_clean - first_vary;
     for (int i = first_vary; i < first_clean; i++) {
@@ -403,11 +422,15 @@ int main(void)
     printf("outside the library partial or discovered with the right driver: %d / %d = %.3f "
            "(required >= 0.75)\n",
            outside_ok, n_outside, (double)outside_ok / n_outside);
+    printf("extra drag named as running_resistance alone, delta C within 25 %%: %d / %d "
+           "(required all)\n",
+           drag_ok, n_drag);
     printf("varying effects flagged: %d / %d (required all)\n", vary_ok, n_vary);
     fail |= read_fail != 0;
     fail |= !(p_single_all >= 0.90);
     fail |= false_named + clean_named != 0;
     fail |= !((double)outside_ok / n_outside >= 0.75);
+    fail |= drag_ok != n_drag;
     fail |= vary_ok != n_vary;
     puts(fail ? "FAIL" : "PASS");
     return fail;

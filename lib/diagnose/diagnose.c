@@ -470,9 +470,10 @@ static int run_round(bc__dg_ctx *c, const bc_dg_options *opt, const int *all, bc
     bc_dg_fit fits[BC_DG_N_EFFECTS];
     int first = res->n_candidates;
     for (int e = 0; e < BC_DG_N_EFFECTS; e++) {
-        int taken = 0;
+        int taken = 0; /* this effect or another form of it */
         for (int k = 0; k < cur->n_effects; k++)
-            taken |= cur->effect[k] == e;
+            taken |=
+                strcmp(bc_dg_effect_defs()[cur->effect[k]].name, bc_dg_effect_defs()[e].name) == 0;
         if (taken)
             continue;
         bc_lm_result lm;
@@ -496,14 +497,20 @@ static int run_round(bc__dg_ctx *c, const bc_dg_options *opt, const int *all, bc
     *ret_done = 1;
     if (n == 0 || cand[0].delta_bic > -BC_DG_DECISIVE_BIC)
         return 0;
-    if (n > 1 && cand[1].delta_bic <= -BC_DG_DECISIVE_BIC &&
-        cand[1].bic - cand[0].bic < BC_DG_AMBIGUOUS_BIC) {
+    /* the runner-up: the best candidate of another name (the other form
+     * of the same effect is no rival, the better form is the effect) */
+    int r = 1;
+    while (r < n && strcmp(bc_dg_effect_defs()[cand[r].effect].name,
+                           bc_dg_effect_defs()[cand[0].effect].name) == 0)
+        r++;
+    if (r < n && cand[r].delta_bic <= -BC_DG_DECISIVE_BIC &&
+        cand[r].bic - cand[0].bic < BC_DG_AMBIGUOUS_BIC) {
         res->ambiguous[0] = cand[0].effect;
-        res->ambiguous[1] = cand[1].effect;
+        res->ambiguous[1] = cand[r].effect;
         if (res->n_named == 0)
             res->verdict = BC_DG_AMBIGUOUS;
-        return discriminate(c, &fits[cand[0].effect], &fits[cand[1].effect], cand[0].effect,
-                            cand[1].effect, &res->discriminator);
+        return discriminate(c, &fits[cand[0].effect], &fits[cand[r].effect], cand[0].effect,
+                            cand[r].effect, &res->discriminator);
     }
     int n_fit_runs = 0;
     for (int i = 0; i < c->n_runs; i++)

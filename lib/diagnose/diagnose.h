@@ -37,7 +37,7 @@
 
 #define BC_DG_MAX_RUNS 32
 #define BC_DG_MAX_EFFECT_PARAMS 2
-#define BC_DG_N_EFFECTS 6
+#define BC_DG_N_EFFECTS 7
 #define BC_DG_MAX_NAMED 3
 #define BC_DG_MAX_CANDIDATES (BC_DG_N_EFFECTS * (BC_DG_MAX_NAMED + 1))
 #define BC_DG_MAX_SEGMENTS 256
@@ -66,11 +66,17 @@ typedef struct bc_dg_effect_def {
     bc_dg_effect_param params[BC_DG_MAX_EFFECT_PARAMS];
 } bc_dg_effect_def;
 
-/* The effect library, BC_DG_N_EFFECTS entries in a fixed order. */
+/* The effect library, BC_DG_N_EFFECTS entries in a fixed order. An effect
+ * may have several forms, entries of the same name (running_resistance: a
+ * head wind or a Davis correction delta C); one form of a name is named
+ * at most. */
 const bc_dg_effect_def *bc_dg_effect_defs(void);
 
-/* Index of the effect named `name`, or -1. */
+/* Index of the (first form of the) effect named `name`, or -1. */
 int bc_dg_effect_find(const char *name);
+
+/* Index of the form of effect `name` that has parameter `key`, or -1. */
+int bc_dg_effect_find_key(const char *name, const char *key);
 
 typedef struct bc_dg_options {
     double dt_s;       /* simulation step, 1e-3 .. 0.05 (default 0.01) */

@@ -43,16 +43,43 @@ static const bc_dg_effect_def defs[BC_DG_N_EFFECTS] = {
      "and brake demand",
      1,
      {{"grad_permille", F(grad_permille), -30.0, 30.0, 8, {-20, -10, -5, -2, 2, 5, 10, 20}}}},
+    /* running_resistance has two forms, fitted as two candidates of one
+     * name, each with one parameter: a head wind (c ((v + w)|v + w| - v^2),
+     * a constant and a linear term in speed) or a Davis correction delta C
+     * (delta C v^2: an added aerodynamic drag). Both at once would be a
+     * free quadratic in speed that mimics a friction loss; delta A would
+     * be the gradient again and delta B the head wind's linear term. Delta
+     * C may fall to -1 (a train file whose C is somewhat high, beside the
+     * Davis factor nuisance; c stays positive) and rise to 50 N/(m/s)^2,
+     * some 20 times the C of a railcar. */
     {"running_resistance",
      "an extra resistance growing with speed (head wind c ((v + w)^2 - v^2)), largest at the "
      "start of a stop, independent of brake demand",
      1,
      {{"head_wind_mps", F(head_wind_mps), -30.0, 30.0, 6, {-20, -10, -5, 5, 10, 20}}}},
+    {"running_resistance",
+     "an extra resistance growing with the square of speed (added aerodynamic drag delta C "
+     "v^2), largest at the start of a stop, independent of brake demand",
+     1,
+     {{"delta_c_n_per_mps2", F(davis_delta_c_n_per_mps2), -1.0, 50.0, 4, {2.0, 5.0, 15.0, 35.0}}}},
 };
 
 const bc_dg_effect_def *bc_dg_effect_defs(void)
 {
     return defs;
+}
+
+int bc_dg_effect_find_key(const char *name, const char *key)
+{
+    for (int i = 0; i < BC_DG_N_EFFECTS; i++) {
+        if (name && key && strcmp(defs[i].name, name) == 0) {
+            for (int k = 0; k < defs[i].n_params; k++) {
+                if (strcmp(defs[i].params[k].key, key) == 0)
+                    return i;
+            }
+        }
+    }
+    return -1;
 }
 
 int bc_dg_effect_find(const char *name)

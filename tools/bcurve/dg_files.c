@@ -25,7 +25,9 @@ int bc__dg_parse_effect(const char *cmd, const char *text, bc_effects *fx)
     name[nn] = '\0';
     memcpy(key, dot + 1, nk);
     key[nk] = '\0';
-    int e = bc_dg_effect_find(name);
+    int e = bc_dg_effect_find_key(name, key);
+    if (e < 0)
+        e = bc_dg_effect_find(name);
     if (e < 0) {
         bc_args_error(cmd,
                       "--effect: unknown effect '%s' (friction_fade, low_adhesion, brake_delay, "
