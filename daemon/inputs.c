@@ -87,3 +87,12 @@ void bc_daemon_poll_can(bc_daemon *d)
     if (bc_canport_status(&d->can) == BC_CANPORT_BUS_OFF)
         bc_latch_reject(&d->latch, BC_INPUT_CAN, BC_REJECT_BUS_OFF);
 }
+
+void bc_daemon_front(const bc_daemon *d, double *ret_est_m, double *ret_min_m, double *ret_max_m)
+{
+    const bc_latch *in = &d->latch;
+    bool have = in->have_position;
+    *ret_est_m = have ? in->front_m : NAN;
+    *ret_min_m = have ? in->front_m - in->under_m : NAN;
+    *ret_max_m = have ? in->front_m + in->over_m : NAN;
+}

@@ -1,5 +1,6 @@
 /* DDS publication of brakecurved (docs/dds.md): SupervisionLimits every
- * cycle, BrakingCurves when they change, Health about once per second.
+ * cycle, BrakingCurves and TrackProfile when they change, Health about
+ * once per second.
  *
  * The loop thread builds the samples in a ring of static slots; a writer
  * thread of its own (normal scheduling) takes them in order and calls
@@ -34,6 +35,7 @@ typedef struct slot {
         brakecurve_SupervisionLimits limits;
         brakecurve_BrakingCurves curves;
         brakecurve_Health health;
+        brakecurve_TrackProfile track;
     } u;
 } slot;
 
@@ -213,7 +215,7 @@ static void publish_curves(bc_daemon *d, bc_dds *dds, int64_t now_ns)
     const bc_onboard *ob = d->ob;
     c->curves_version = d->curves_version;
     c->cycle = ob->cycle;
-    c->output_time_ns = now_ns;
+    c->output_time_ns = bc_daemon_epoch_ns(d, now_ns);
     c->model_source = (brakecurve_ModelSource)d->model_source;
     c->confidence_level_pct = d->confidence_level_pct;
     int n = ob->n_targets < brakecurve_CURVES_MAX_TARGETS ? ob->n_targets
@@ -237,10 +239,35 @@ static void publish_curves(bc_daemon *d, bc_dds *dds, int64_t now_ns)
     slot_commit(sl, BC_DDS_BRAKING_CURVES);
 }
 
-static int cmp_u32(const void *a, const void *b)
+/* The track of the onboard cycle (its movement authority's profiles). */
+static void publish_track(bc_daemon *d, bc_dds *dds, int64_t now_ns)
 {
-    uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
-    return (x > y) - (x < y);
+    slot *sl = slot_acquire(d);
+    if (!sl)
+        return;
+    brakecurve_TrackProfile *t = &sl->u.track;
+    bc_dds_sample_init(dds, BC_DDS_TRACK_PROFILE, t);
+    const bc_track *tr = &d->ob->sc.track;
+    t->curves_version = d->curves_version;
+    t->cycle = d->ob->cycle;
+    t->output_time_ns = now_ns;
+    t->level = tr->level;
+    t->target_kind = (brakecurve_TargetKind)tr->target.kind;
+    bool eoa = tr->target.kind == BC_TARGET_EOA_SVL;
+    t->eoa_m = eoa ? tr->target.eoa_m : tr->target.location_m;
+    t->svl_m = eoa ? tr->target.svl_m : NAN;
+    t->v_target_mps = eoa ? 0.0 : tr->target.speed_mps;
+    t->release_kind = (brakecurve_ReleaseKind)tr->release.kind;
+    int ng = tr->n_gradients < brakecurve_PROFILE_MAX ? tr->n_gradients : brakecurve_PROFILE_MAX;
+    int nm = tr->n_mrsp < brakecurve_PROFILE_MAX ? tr->n_mrsp : brakecurve_PROFILE_MAX;
+    t->n_gradients = ng > 0 ? (uint32_t)ng : 0;
+    t->n_mrsp = nm > 0 ? (uint32_t)nm : 0;
+    for (int i = 0; i < ng; i++)
+        t->gradients[i] =
+            (brakecurve_GradientElem){tr->gradients[i].from_m, tr->gradients[i].permille};
+    for (int i = 0; i < nm; i++)
+        t->mrsp[i] = (brakecurve_MrspElem){tr->mrsp[i].from_m, tr->mrsp[i].speed_mps};
+    slot_commit(sl, BC_DDS_TRACK_PROFILE);
 }
 
 static void publish_health(bc_daemon *d, bc_dds *dds, int64_t now_ns)
@@ -250,20 +277,16 @@ static void publish_health(bc_daemon *d, bc_dds *dds, int64_t now_ns)
         return;
     brakecurve_Health *h = &sl->u.health;
     bc_dds_sample_init(dds, BC_DDS_HEALTH, h);
-    h->output_time_ns = now_ns;
+    h->output_time_ns = bc_daemon_epoch_ns(d, now_ns);
     h->last_cycle = d->ob->cycle;
     h->cycle_overruns = d->cycle_stats.overruns;
-    uint32_t n = d->cycle_stats.n < BC_STATS_WINDOW ? d->cycle_stats.n : BC_STATS_WINDOW;
-    static uint32_t sorted[BC_STATS_WINDOW];
-    memcpy(sorted, d->cycle_stats.us, n * sizeof *sorted);
-    bc_sort(sorted, n, sizeof *sorted, cmp_u32); /* qsort mallocs for 256 and more */
-    h->stats_cycles = n;
-    if (n) {
-        h->cycle_time_min_us = sorted[0];
-        h->cycle_time_median_us = sorted[n / 2];
-        h->cycle_time_p99_us = sorted[(n * 99) / 100];
-        h->cycle_time_max_us = sorted[n - 1];
-    }
+    bc_cycle_summary cs;
+    bc_cycle_stats_summarize(&d->cycle_stats, &cs);
+    h->stats_cycles = cs.n;
+    h->cycle_time_min_us = cs.min_us;
+    h->cycle_time_median_us = cs.median_us;
+    h->cycle_time_p99_us = cs.p99_us;
+    h->cycle_time_max_us = cs.max_us;
     for (int k = 0; k < BC_INPUT_KINDS && k < brakecurve_INPUT_KIND_COUNT; k++) {
         const bc_input_stats *s = &d->latch.stats[k];
         h->inputs[k].age_ns = s->accepted ? now_ns - s->last_ns : -1;
@@ -281,15 +304,17 @@ void bc_publish_cycle(bc_daemon *d, int64_t now_ns, const bc_onboard_output *o)
     bc_dds *dds = d->dds;
     if (!dds)
         return;
-    if (o->curves_changed)
+    if (o->curves_changed) {
         publish_curves(d, dds, now_ns);
+        publish_track(d, dds, now_ns);
+    }
     slot *sl = slot_acquire(d);
     if (sl) {
         brakecurve_SupervisionLimits *l = &sl->u.limits;
         bc_dds_sample_init(dds, BC_DDS_SUPERVISION_LIMITS, l);
         l->cycle = o->cycle;
-        l->input_time_ns = d->latch.speed_ns;
-        l->output_time_ns = now_ns;
+        l->input_time_ns = d->latch.have_speed ? bc_daemon_epoch_ns(d, d->latch.speed_ns) : 0;
+        l->output_time_ns = bc_daemon_epoch_ns(d, now_ns);
         l->curves_version = d->curves_version;
         l->monitoring = (brakecurve_Monitoring)o->monitoring;
         l->status = (brakecurve_SupervisionStatus)o->status;
@@ -309,6 +334,8 @@ void bc_publish_cycle(bc_daemon *d, int64_t now_ns, const bc_onboard_output *o)
         l->target_distance_m = o->target_distance_m;
         l->indication_distance_m = o->indication_distance_m;
         l->mrdt_index = o->mrdt;
+        bc_daemon_front(d, &l->d_est_front_m, &l->d_min_safe_front_m, &l->d_max_safe_front_m);
+        l->target_location_m = o->mrdt >= 0 ? bc_onboard_target_location_m(d->ob, o->mrdt) : NAN;
         slot_commit(sl, BC_DDS_SUPERVISION_LIMITS);
     }
     if (o->cycle % (uint64_t)(1000 / d->cfg.cycle_ms) == 1)

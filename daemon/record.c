@@ -1,7 +1,8 @@
 /* The record of a daemon run (--record OUT.jsonl): every published sample
  * as one JSON line, formatted so that two runs with the same inputs give
  * byte-identical files (fixed key order, %.17g numbers, null for NaN, the
- * clock's time and no wall clock). */
+ * time base of docs/daemon.md "Time": the replayed log's own timestamps in
+ * a replay, the UNIX epoch live). */
 #include <inttypes.h>
 #include <math.h>
 #include <stdio.h>
@@ -16,6 +17,8 @@ static void num(FILE *f, const char *key, double x)
         fprintf(f, ",\"%s\":null", key);
 }
 
+static const char *const target_kinds[] = {"eoa_svl", "loa", "mrsp"};
+
 static void flag(FILE *f, const char *key, bool b)
 {
     fprintf(f, ",\"%s\":%s", key, b ? "true" : "false");
@@ -26,7 +29,7 @@ void bc_record_limits(FILE *f, const bc_daemon *d, int64_t now_ns, const bc_onbo
     fprintf(f,
             "{\"topic\":\"SupervisionLimits\",\"train_id\":\"%s\",\"cycle\":%" PRIu64
             ",\"time_ns\":%" PRId64 ",\"curves_version\":%" PRIu32,
-            d->cfg.train_id, o->cycle, now_ns, d->curves_version);
+            d->train_id_json, o->cycle, bc_daemon_epoch_ns(d, now_ns), d->curves_version);
     fprintf(f, ",\"monitoring\":\"%s\",\"status\":\"%s\",\"safe_reason\":\"%s\"",
             bc_sup_monitoring_name(o->monitoring), bc_sup_status_name(o->status),
             bc_safe_reason_name(o->safe_reason));
@@ -34,6 +37,7 @@ void bc_record_limits(FILE *f, const bc_daemon *d, int64_t now_ns, const bc_onbo
     flag(f, "tco", o->tco);
     flag(f, "sb", o->sb);
     flag(f, "eb", o->eb);
+    flag(f, "trip", o->trip);
     num(f, "v_est_mps", d->latch.have_speed ? d->latch.v_mps : NAN);
     num(f, "front_m", d->latch.have_position ? d->latch.front_m : NAN);
     num(f, "v_mrsp_mps", o->v_mrsp_mps);
@@ -45,7 +49,13 @@ void bc_record_limits(FILE *f, const bc_daemon *d, int64_t now_ns, const bc_onbo
     num(f, "v_target_mps", o->v_target_mps);
     num(f, "target_distance_m", o->target_distance_m);
     num(f, "indication_distance_m", o->indication_distance_m);
-    fprintf(f, ",\"mrdt_index\":%d}\n", o->mrdt);
+    fprintf(f, ",\"mrdt_index\":%d", o->mrdt);
+    double est, lo, hi;
+    bc_daemon_front(d, &est, &lo, &hi);
+    num(f, "d_min_safe_front_m", lo);
+    num(f, "d_max_safe_front_m", hi);
+    num(f, "target_location_m", o->mrdt >= 0 ? bc_onboard_target_location_m(d->ob, o->mrdt) : NAN);
+    fputs("}\n", f);
 }
 
 void bc_record_curves(FILE *f, const bc_daemon *d, int64_t now_ns)
@@ -55,12 +65,15 @@ void bc_record_curves(FILE *f, const bc_daemon *d, int64_t now_ns)
     fprintf(f,
             "{\"topic\":\"BrakingCurves\",\"train_id\":\"%s\",\"time_ns\":%" PRId64
             ",\"curves_version\":%" PRIu32 ",\"model_source\":\"%s\",\"targets\":[",
-            d->cfg.train_id, now_ns, d->curves_version, model_names[d->model_source]);
+            d->train_id_json, bc_daemon_epoch_ns(d, now_ns), d->curves_version,
+            model_names[d->model_source]);
     for (int i = 0; i < ob->n_targets; i++) {
         bc_curve_point pts[64];
         int n = bc_onboard_sample_curves(ob, i, bc_kmh_to_mps(5.0), 64, pts);
-        fprintf(f, "%s{\"location_m\":%.17g,\"points\":[", i ? "," : "",
-                bc_onboard_target_location_m(ob, i));
+        fprintf(f, "%s{\"kind\":\"%s\",\"location_m\":%.17g", i ? "," : "",
+                target_kinds[ob->targets[i].kind], bc_onboard_target_location_m(ob, i));
+        num(f, "v_target_mps", ob->targets[i].speed_mps);
+        fputs(",\"points\":[", f);
         for (int k = 0; k < n; k++) {
             fprintf(f, "%s{\"v_mps\":%.17g", k ? "," : "", pts[k].v_mps);
             num(f, "ebd_m", pts[k].ebd_m);
@@ -82,7 +95,7 @@ void bc_record_health(FILE *f, const bc_daemon *d, int64_t now_ns)
     fprintf(f,
             "{\"topic\":\"Health\",\"train_id\":\"%s\",\"time_ns\":%" PRId64
             ",\"last_cycle\":%" PRIu64 ",\"inputs\":{",
-            d->cfg.train_id, now_ns, d->ob->cycle);
+            d->train_id_json, bc_daemon_epoch_ns(d, now_ns), d->ob->cycle);
     for (int k = 0; k < BC_INPUT_KINDS; k++) {
         const bc_input_stats *s = &d->latch.stats[k];
         fprintf(f, "%s\"%s\":{\"accepted\":%" PRIu64, k ? "," : "",
@@ -99,5 +112,76 @@ void bc_record_health(FILE *f, const bc_daemon *d, int64_t now_ns)
             fprintf(f, ",\"superseded\":%" PRIu64, s->superseded);
         fputc('}', f);
     }
-    fputs("}}\n", f);
+    fputc('}', f);
+    if (!d->as_fast_as_possible) {
+        /* real time only: a replay as fast as possible has no cycle times,
+         * and its record stays byte-identical between runs */
+        bc_cycle_summary cs;
+        bc_cycle_stats_summarize(&d->cycle_stats, &cs);
+        fprintf(f,
+                ",\"cycle_overruns\":%" PRIu64 ",\"missed_deadlines\":%" PRIu64
+                ",\"stats_cycles\":%" PRIu32 ",\"cycle_time_median_us\":%" PRIu32
+                ",\"cycle_time_p99_us\":%" PRIu32 ",\"cycle_time_max_us\":%" PRIu32,
+                d->cycle_stats.overruns, d->cycle_stats.missed_deadlines, cs.n, cs.median_us,
+                cs.p99_us, cs.max_us);
+    }
+    fputs("}\n", f);
+}
+
+void bc_json_escape(const char *s, char *out, size_t n)
+{
+    size_t k = 0;
+    for (; *s && k + 7 <= n; s++) {
+        unsigned char c = (unsigned char)*s;
+        if (c == '"' || c == '\\') {
+            out[k++] = '\\';
+            out[k++] = (char)c;
+        } else if (c < 0x20 || c == 0x7f) {
+            k += (size_t)snprintf(out + k, n - k, "\\u%04x", c);
+        } else
+            out[k++] = (char)c;
+    }
+    if (n)
+        out[k < n ? k : n - 1] = '\0';
+}
+
+/* The first line a run appends: where one run ends and the next begins in
+ * an appended record, and how the run started (docs/daemon.md). */
+void bc_record_start(FILE *f, const bc_daemon *d, int64_t now_ns)
+{
+    const bc_restart *r = &d->rs;
+    fprintf(f,
+            "{\"topic\":\"Start\",\"train_id\":\"%s\",\"time_ns\":%" PRId64
+            ",\"replay\":%s,\"state\":\"%s\",\"trip_restored\":%s",
+            d->train_id_json, bc_daemon_epoch_ns(d, now_ns), d->replay ? "true" : "false",
+            bc_state_origin_name(r->origin), r->restored.trip ? "true" : "false");
+    flag(f, "wait_standstill", r->need_standstill);
+    flag(f, "wait_dds_ma", r->need_dds_ma);
+    if (d->replay) /* the replayed log's first frame: the run's time zero */
+        fprintf(f, ",\"log_start_ns\":%" PRId64, d->can.log_t0_us * 1000);
+    fputs("}\n", f);
+}
+
+/* The track the cycle supervises (the DDS TrackProfile). */
+void bc_record_track(FILE *f, const bc_daemon *d, int64_t now_ns)
+{
+    static const char *const release_names[] = {"none", "fixed", "national", "onboard"};
+    const bc_track *tr = &d->ob->sc.track;
+    bool eoa = tr->target.kind == BC_TARGET_EOA_SVL;
+    fprintf(f,
+            "{\"topic\":\"TrackProfile\",\"train_id\":\"%s\",\"time_ns\":%" PRId64
+            ",\"curves_version\":%" PRIu32 ",\"level\":%d,\"target_kind\":\"%s\"",
+            d->cfg.train_id, now_ns, d->curves_version, tr->level, target_kinds[tr->target.kind]);
+    num(f, "eoa_m", eoa ? tr->target.eoa_m : tr->target.location_m);
+    num(f, "svl_m", eoa ? tr->target.svl_m : NAN);
+    num(f, "v_target_mps", eoa ? 0.0 : tr->target.speed_mps);
+    fprintf(f, ",\"release_kind\":\"%s\",\"gradients\":[", release_names[tr->release.kind]);
+    for (int i = 0; i < tr->n_gradients; i++)
+        fprintf(f, "%s{\"from_m\":%.17g,\"permille\":%.17g}", i ? "," : "", tr->gradients[i].from_m,
+                tr->gradients[i].permille);
+    fputs("],\"mrsp\":[", f);
+    for (int i = 0; i < tr->n_mrsp; i++)
+        fprintf(f, "%s{\"from_m\":%.17g,\"speed_mps\":%.17g}", i ? "," : "", tr->mrsp[i].from_m,
+                tr->mrsp[i].speed_mps);
+    fputs("]}\n", f);
 }

@@ -55,7 +55,6 @@ target_link_libraries(bc_etcs PUBLIC bc_physics m)
 add_library(bc_gamma STATIC
   gamma/gamma_physics.c
   gamma/gamma_draws.c
-  gamma/train_model.c
 )
 target_include_directories(bc_gamma PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bc_gamma PUBLIC bc_etcs bc_physics bc_stats m)
@@ -67,6 +66,8 @@ add_library(bc_montecarlo STATIC
   montecarlo/montecarlo.c
   montecarlo/mc_sample.c
   montecarlo/mc_check.c
+  montecarlo/mc_derive.c
+  montecarlo/train_model.c
 )
 target_include_directories(bc_montecarlo PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bc_montecarlo PUBLIC bc_gamma bc_physics bc_stats m Threads::Threads)
@@ -92,7 +93,7 @@ add_library(bc_io STATIC
 target_include_directories(bc_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bc_io PUBLIC bc_etcs bc_physics PkgConfig::JANSSON)
 
-# The OS behind interfaces (docs: ARCHITECTURE.md, STYLE.md "pure core, thin
+# The OS behind interfaces (docs: docs/architecture.md, docs/style.md "pure core, thin
 # edges"): clock (monotonic / simulated), CAN ports (SocketCAN, candump log,
 # socketpair), sd_notify. Linux-only; the log port reads through bc_io's
 # candump reader.
@@ -108,7 +109,7 @@ add_library(bc_platform STATIC
 target_include_directories(bc_platform PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bc_platform PUBLIC bc_io)
 
-# The data-generation sweep (MODEL.md section 8, docs/sweep.md): one ride of
+# The data-generation sweep (docs/model.md section 8, docs/sweep.md): one ride of
 # a seeded freight consist along a speed profile, the grid and its shards
 # (pure numerics, no allocation), and the run of a range of rides on threads
 # with its tables compressed by zstd (libzstd-dev) into the caller's streams.

@@ -20,9 +20,13 @@ foreach(t IN ITEMS
     test_targets test_onboard test_supervise test_gamma_physics test_gamma_train_model
     test_latch
     test_daemon_config test_measured_csv test_timeline test_candump test_dbc test_montecarlo
-    test_montecarlo_sources test_montecarlo_check test_sort)
+    test_montecarlo_sources test_montecarlo_check test_montecarlo_derive test_sort)
   bc_unit_test(${t})
 endforeach()
+# The 20-seed derivation test runs 3 seeds under the sanitizers.
+if(BC_SANITIZE)
+  target_compile_definitions(test_montecarlo_derive PRIVATE BC_SANITIZED_BUILD=1)
+endif()
 # The KORAIL campaign check samples every source (a stop plan per stop):
 # fewer runs in the sanitizer build (tolerances in test_montecarlo.c).
 if(BC_SANITIZE)
@@ -40,7 +44,7 @@ target_link_options(test_sort PRIVATE -Wl,--wrap=malloc)
 add_test(NAME cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run-cli-tests.sh
   $<TARGET_FILE:bcurve> ${PROJECT_SOURCE_DIR})
 
-# ERA braking-curves tool reference cases (shared/reference/etcs/README.md):
+# ERA braking-curves tool reference cases (tests/data/etcs/README-reference.md):
 # one ctest entry per case, run through `bcurve curves` by one runner.
 file(GLOB BC_ETCS_REF_CASES ${PROJECT_SOURCE_DIR}/tests/data/etcs/*.json)
 list(LENGTH BC_ETCS_REF_CASES BC_ETCS_REF_COUNT)
@@ -59,14 +63,10 @@ add_test(NAME cli_curves COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run-curves
 add_test(NAME cli_options COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run-options-tests.sh
   $<TARGET_FILE:bcurve> ${PROJECT_SOURCE_DIR})
 
-# No tracked file points into the design-note folder a clone does not have
-# (scripts/check-no-shared-refs). OFF until the references are rewritten to
-# docs/ and tests/data/ (the rewrite script run at integration), then ON.
-option(BC_CHECK_SHARED_REFS "ctest no_shared_refs: fail on references outside the repository" OFF)
-if(BC_CHECK_SHARED_REFS)
-  add_test(NAME no_shared_refs COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-no-shared-refs
-    ${PROJECT_SOURCE_DIR})
-endif()
+# No tracked file points into a design-note folder a clone does not have
+# (scripts/check-no-shared-refs): what a user needs is in docs/ and tests/data/.
+add_test(NAME no_shared_refs COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-no-shared-refs
+  ${PROJECT_SOURCE_DIR})
 
 # The layer rules of docs/architecture.md hold for every #include and every
 # library target (scripts/check-layers), and the check finds violations.
@@ -76,7 +76,7 @@ add_test(NAME layer_rules COMMAND ${PYTHON3} ${PROJECT_SOURCE_DIR}/scripts/check
 add_test(NAME layer_rules_detect COMMAND bash
   ${CMAKE_CURRENT_SOURCE_DIR}/layers/run-layer-check-tests.sh ${PROJECT_SOURCE_DIR})
 
-# Formatting is part of the build's contract (STYLE.md).
+# Formatting is part of the build's contract (docs/style.md).
 find_program(CLANG_FORMAT NAMES clang-format clang-format-14)
 if(CLANG_FORMAT)
   file(GLOB_RECURSE BC_FORMATTED ${PROJECT_SOURCE_DIR}/lib/*.c ${PROJECT_SOURCE_DIR}/lib/*.h
@@ -87,7 +87,7 @@ endif()
 
 # DDS (lib/ddsio/dds.c, docs/dds.md) over Cyclone DDS, loopback only: each
 # entry sets its own loopback CYCLONEDDS_URI and uses its own domain ids
-# (test_dds 100-107, cli_watch 110-115) so that parallel ctest runs do not
+# (test_dds 100-107, cli_watch 110-118, display_browser 120, cli_display 122-123) so that parallel ctest runs do not
 # see each other.
 add_executable(test_dds test_dds.c)
 target_link_libraries(test_dds PRIVATE bc_dds PkgConfig::CMOCKA)
@@ -136,6 +136,41 @@ set_tests_properties(daemon_dds PROPERTIES TIMEOUT 120)
 add_test(NAME daemon_notify COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-notify-tests.sh
   $<TARGET_FILE:brakecurved> ${PROJECT_SOURCE_DIR})
 set_tests_properties(daemon_notify PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+# Restart on the safe side: start-up EB until standstill and a fresh MA,
+# trip and EB kept in the state file, record appended on the log's time.
+add_test(NAME daemon_restart COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-restart-tests.sh
+  $<TARGET_FILE:brakecurved> ${PROJECT_SOURCE_DIR})
+set_tests_properties(daemon_restart PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+# Not-a-CAN-log replays, --cycles, the train id in JSON, the DDS domain
+# bound, an overrun counted after a 1.5 s stall, start line and summary.
+add_test(NAME daemon_defects COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-defect-tests.sh
+  $<TARGET_FILE:brakecurved> ${PROJECT_SOURCE_DIR})
+set_tests_properties(daemon_defects PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77)
+# Soak: 2 minutes in real time on the looped demo with DDS out (domain 71):
+# no overrun, memory and descriptors flat (the 1-hour figures: docs/daemon.md).
+# Release builds only: ASan's quarantine grows the memory by design.
+if(BC_SANITIZE)
+  add_test(NAME daemon_soak COMMAND ${CMAKE_COMMAND} -E echo
+    "SKIP: the soak measures memory growth, which the sanitizers' quarantine makes meaningless")
+  set_tests_properties(daemon_soak PROPERTIES SKIP_REGULAR_EXPRESSION "SKIP:")
+else()
+  add_test(NAME daemon_soak COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/soak.sh
+    $<TARGET_FILE:brakecurved> ${PROJECT_SOURCE_DIR} 120 71)
+  set_tests_properties(daemon_soak PROPERTIES TIMEOUT 240 RUN_SERIAL TRUE)
+endif()
+# The README's HIL commands exactly as written (DDS domain 0 over
+# sim-feeds/dds/cyclonedds-loopback.xml, in a private network namespace
+# when unshare is permitted): the whole demo in real time, 150 s, so in the
+# release build only (the commands are the same in every build).
+if(BC_SANITIZE)
+  add_test(NAME readme_hil COMMAND ${CMAKE_COMMAND} -E echo
+    "SKIP: the README's HIL commands (150 s in real time) run in the release build")
+  set_tests_properties(readme_hil PROPERTIES SKIP_REGULAR_EXPRESSION "SKIP:")
+else()
+  add_test(NAME readme_hil COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-readme-hil-tests.sh
+    ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  set_tests_properties(readme_hil PROPERTIES TIMEOUT 300)
+endif()
 # brakecurved with DDS inputs fed by `bcurve feed --dds` over loopback DDS (domain 62);
 # dds_pub_inputs publishes MovementAuthority and TrainData samples to it.
 add_executable(dds_pub_inputs dds_pub_inputs.c)
@@ -143,6 +178,10 @@ target_link_libraries(dds_pub_inputs PRIVATE bc_dds)
 add_test(NAME daemon_dds_inputs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-dds-input-tests.sh
   $<TARGET_FILE:brakecurved> $<TARGET_FILE:bcurve> ${PROJECT_SOURCE_DIR} 62 $<TARGET_FILE:dds_pub_inputs>)
 set_tests_properties(daemon_dds_inputs PROPERTIES TIMEOUT 120)
+# After a restart whose last MA came from DDS, EB until a DDS MA (domain 72).
+add_test(NAME daemon_restart_dds COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-restart-dds-tests.sh
+  $<TARGET_FILE:brakecurved> $<TARGET_FILE:bcurve> ${PROJECT_SOURCE_DIR} 72 $<TARGET_FILE:dds_pub_inputs>)
+set_tests_properties(daemon_restart_dds PROPERTIES TIMEOUT 120)
 # DDS Security (docs/security.md) with the test PKI of scripts/make-test-pki
 # (domain 66): intruders change nothing, the trackside identity does, fake
 # limits reach no display, bad documents stop the start.
@@ -216,6 +255,18 @@ add_test(NAME daemon_alloc COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/run-a
   $<TARGET_FILE:brakecurved> $<TARGET_FILE:bcurve> $<TARGET_FILE:alloc_count> ${PROJECT_SOURCE_DIR} 64
   $<TARGET_FILE:dds_pub_inputs> ${BC_ALLOC_SANITIZED})
 set_tests_properties(daemon_alloc PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+
+# The margin case's validation (docs/margins.md): the three KORAIL trains at
+# 0.99 and 0.999 and ADE 19 at 0.99, every source, the model derived for the
+# train's max_speed_kmh checked from 60 and 120 km/h (ADE 19: 50 and 80);
+# every row must hold. Release build only (skipped under the sanitizers).
+set(BC_MARGINS_SANITIZED "")
+if(BC_SANITIZE)
+  set(BC_MARGINS_SANITIZED --sanitized)
+endif()
+add_test(NAME margins_subset COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/margins-table
+  --subset --bcurve $<TARGET_FILE:bcurve> ${BC_MARGINS_SANITIZED})
+set_tests_properties(margins_subset PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 # Floods of other trains' TrainData and odometry (domain 67): the daemon's
 # memory stays flat and its own train's feed applied (docs/dds.md, "Resource
 # limits"); skipped in sanitizer builds like daemon_alloc.
@@ -223,3 +274,19 @@ add_test(NAME daemon_dds_flood COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/daemon/r
   $<TARGET_FILE:brakecurved> $<TARGET_FILE:bcurve> ${PROJECT_SOURCE_DIR} 67
   $<TARGET_FILE:dds_pub_inputs> ${BC_ALLOC_SANITIZED})
 set_tests_properties(daemon_dds_flood PROPERTIES TIMEOUT 240 SKIP_RETURN_CODE 77)
+
+# bcurve display in a real browser (tests/browser/, docs/display.md): the
+# demo's approach in real time through brakecurved, loopback DDS (domain
+# 120) and Debian's chromium driven by playwright-core; screenshots of
+# every status in browser-screenshots/. Skipped without chromium or
+# tests/browser/node_modules (npm ci). About 25 s.
+add_test(NAME display_browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/run-browser-tests.sh
+  $<TARGET_FILE:brakecurved> $<TARGET_FILE:bcurve> ${PROJECT_SOURCE_DIR} 120
+  ${CMAKE_CURRENT_BINARY_DIR}/browser-screenshots)
+set_tests_properties(display_browser PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+# bcurve display's command line, HTTP and event stream without a browser
+# (a record played; DDS on domains 122 and 123, the latter secured).
+add_test(NAME cli_display COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/run-display-tests.sh
+  $<TARGET_FILE:bcurve> $<TARGET_FILE:brakecurved> ${PROJECT_SOURCE_DIR} $<TARGET_FILE:dds_pub_limits> 122
+  $<TARGET_FILE:limits_subscriber>)
+set_tests_properties(cli_display PROPERTIES TIMEOUT 120)

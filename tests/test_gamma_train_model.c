@@ -1,5 +1,5 @@
 /* A train file's gamma model in place of an ETCS train's braking
- * description (lib/gamma/train_model.h): the one composition `bcurve curves
+ * description (lib/montecarlo/train_model.h): the one composition `bcurve curves
  * --train` and brakecurved's train.file use, and the checks of both. Train
  * sim-feeds/trains/korail-7600-20flat.json, ETCS train of
  * tests/data/etcs/gamma-frinp.json (freight_P, 180 km/h, M_NVEBCL
@@ -16,7 +16,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "gamma/train_model.h"
+#include "montecarlo/montecarlo.h"
+#include "montecarlo/train_model.h"
 #include "io/scenario.h"
 #include "ref_util.h"
 
@@ -54,7 +55,7 @@ static int teardown(void **state)
     return 0;
 }
 
-/* The result is exactly the documented composition: default parameters up
+/* The result is exactly the documented composition: the deployed model up
  * to the ETCS train's maximum speed, seed 1, the level's model applied with
  * the train file's length; the brake position stays (bit-identical, so
  * tolerance 0). */
@@ -75,13 +76,13 @@ static void the_model_is_the_derivation_at_the_level_applied(void **state)
     assert_int_equal(tr.kind, BC_TRAIN_GAMMA);
     assert_near(tr.length_m, f->t->length_m, 0.0);
 
-    bc_gamma_physics_params p;
-    bc_gamma_physics_params_default(&p);
-    p.v_max_mps = f->sc.train.max_speed_mps;
-    p.seed = 1;
+    /* the deployed model: Kdry_rst at the level refitted to full simulated
+     * stops (docs/margins.md), the same bits for any thread count */
     bc_gamma_physics *g = malloc(sizeof *g);
     assert_non_null(g);
-    assert_int_equal(bc_gamma_physics_derive(f->t, &p, g), 0);
+    assert_int_equal(bc_mc_deployed_model(f->t, f->sc.train.max_speed_mps, 8, 1, g, NULL), 0);
+    assert_int_equal(f->m.derivation.method, BC_MC_CHECK_IMPORTANCE);
+    assert_false(g->kdry_extrapolated[8]);
     bc_etcs_train want = f->sc.train;
     assert_int_equal(bc_gamma_physics_apply(g, 8, f->t->length_m, &want), 0);
     assert_memory_equal(&tr.gamma, &want.gamma, sizeof want.gamma);

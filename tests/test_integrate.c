@@ -115,7 +115,7 @@ static void last_step_is_cut_to_an_exact_stop(void **state)
     free(t);
 }
 
-/* Uphill gradient adds M g i / 1000 to the retarding force (MODEL.md
+/* Uphill gradient adds M g i / 1000 to the retarding force (docs/model.md
  * section 1): closed form with a = (F + M g i/1000) / M once braked. */
 static void uphill_gradient_adds_weight_component(void **state)
 {
@@ -165,7 +165,7 @@ static void invalid_configuration_is_rejected(void **state)
     free(t);
 }
 
-/* A railcar like the ADE 19 (shared/reference/ade19-railcar.md): lumped
+/* A railcar like the ADE 19 (tests/data/reference/ade19-railcar.md): lumped
  * gain, approach pressure, cast-iron shoes, Davis resistance, Italian
  * adhesion. */
 static bc_train *railcar(void)
@@ -203,7 +203,7 @@ static bc_train *railcar(void)
 
 /* A locomotive and n wagons with position-dependent exponential cylinders
  * and a mean-by-initial-speed friction table, like the KORAIL train
- * (shared/reference/korail-freight.md). */
+ * (tests/data/reference/korail-freight.md). */
 static bc_train *freight(int n_wagons)
 {
     bc_train *t = calloc(1, sizeof *t);
@@ -270,7 +270,7 @@ static double stop_distance(const bc_train *t, bc_stop_config *c, double v0_mps)
     return r.stop_distance_m;
 }
 
-/* MODEL.md section 1: 1 ms and 10 ms differ by less than 0.1 % in stopping
+/* docs/model.md section 1: 1 ms and 10 ms differ by less than 0.1 % in stopping
  * distance, for a single vehicle and for a long train. */
 static void stop_distance_converges_in_dt(void **state)
 {
@@ -386,7 +386,7 @@ static int track_pressure(void *user, const bc_trace_sample *s)
     return 0;
 }
 
-/* Service demand d gives the pipe fraction d of full service (MODEL.md
+/* Service demand d gives the pipe fraction d of full service (docs/model.md
  * section 3: x = (5 - p_bp)/(5 - 3.5), p_bp = 5 - 1.5 d); the tail's cylinder
  * starts after the command has travelled the pipe. */
 static void service_demand_and_pipe_delay_shape_the_cylinders(void **state)
@@ -473,6 +473,96 @@ static void rebound_plan_equals_a_new_plan(void **state)
     }
 }
 
+/* bc_stop_plan_update: a plan rebuilt in place for a train whose every
+ * vehicle has other cylinder data (dead time, build-up rate, pressure, as
+ * a Monte Carlo stop draws them) and brake_delay / pressure_shortfall
+ * terms gives exactly the stops of a new plan for it, and the grouped
+ * kernel on the updated plan (tabulated exponentials, held from the
+ * settle step) matches the per-vehicle kernel (exact pressure at every
+ * step) within the 1e-9 of expect_same_stop: far inside the integration
+ * tolerance of 1e-3 between 10 ms and 1 ms steps
+ * (stop_distance_converges_in_dt). */
+static void updated_plan_equals_a_new_plan(void **state)
+{
+    (void)state;
+    bc_train *trains[2] = {railcar(), freight(20)};
+    for (int k = 0; k < 2; k++) {
+        bc_train *t = trains[k];
+        bc_stop_config c = config(t, 0.01);
+        bc_stop_plan *p;
+        assert_int_equal(bc_stop_plan_create(t, &c, &p), 0);
+        bc_train *u = malloc(sizeof *u);
+        assert_non_null(u);
+        for (int round = 0; round < 3; round++) {
+            memcpy(u, t, sizeof *u);
+            for (int i = 0; i < u->n_vehicles; i++) {
+                bc_cylinder *cy = &u->vehicles[i].cylinder[c.mode];
+                const double f = 1.0 + 0.05 * (double)((i * 7 + round * 3) % 5 - 2);
+                cy->p_max_bar *= f;
+                cy->delay_s *= 2.0 - f;
+                cy->delta_per_s /= f;
+                cy->t_start_s *= f;
+                cy->stage1_s *= f;
+            }
+            u->effects.delay_extra_s = 0.1 * round;
+            u->effects.delay_stretch = 0.2 * round;
+            u->effects.pressure_loss = 0.05 * round;
+            assert_int_equal(bc_train_finish(u), 0);
+            assert_int_equal(bc_stop_plan_update(p, u), 0);
+            bc_stop_plan *q;
+            assert_int_equal(bc_stop_plan_create(u, &c, &q), 0);
+            for (double v0 = 5.0; v0 < 40.0; v0 += 7.0) {
+                bc_stop_result a, b;
+                assert_int_equal(bc_stop_plan_run(p, v0, NULL, NULL, &a), 0);
+                assert_int_equal(bc_stop_plan_run(q, v0, NULL, NULL, &b), 0);
+                assert_true(a.stop_distance_m == b.stop_distance_m);
+                assert_true(a.stop_time_s == b.stop_time_s);
+                assert_true(a.t_e_s == b.t_e_s);
+                expect_same_stop(p, v0);
+            }
+            bc_stop_plan_destroy(q);
+        }
+        /* a configuration the train cannot have is refused */
+        u->n_vehicles = 0;
+        assert_int_equal(bc_stop_plan_update(p, u), -EINVAL);
+        bc_stop_plan_destroy(p);
+        free(u);
+        free(t);
+    }
+}
+
+static int count_samples(void *user, const bc_trace_sample *smp)
+{
+    (void)smp;
+    ++*(long *)user;
+    return 0;
+}
+
+/* Stops that need only constant speed factors run a loop without the
+ * per-step dispatch when nobody traces them: the same operations in the
+ * same order, so the same bits as the general grouped loop (which a trace
+ * forces). Freight: both laws by initial speed. */
+static void constant_factor_loop_equals_the_general_loop(void **state)
+{
+    (void)state;
+    bc_train *t = freight(20);
+    bc_stop_config c = config(t, 0.01);
+    bc_stop_plan *p;
+    assert_int_equal(bc_stop_plan_create(t, &c, &p), 0);
+    for (double v0 = 3.0; v0 < 45.0; v0 += 4.1) {
+        bc_stop_result a, b;
+        long n = 0;
+        assert_int_equal(bc_stop_plan_run(p, v0, NULL, NULL, &a), 0);
+        assert_int_equal(bc_stop_plan_run(p, v0, count_samples, &n, &b), 0);
+        assert_true(a.stop_distance_m == b.stop_distance_m);
+        assert_true(a.stop_time_s == b.stop_time_s);
+        assert_int_equal(a.steps, b.steps);
+        assert_int_equal(n, b.steps + 1); /* one sample per step and the stop */
+    }
+    bc_stop_plan_destroy(p);
+    free(t);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -487,6 +577,8 @@ int main(void)
         cmocka_unit_test(service_demand_and_pipe_delay_shape_the_cylinders),
         cmocka_unit_test(scales_multiply_the_brake_force),
         cmocka_unit_test(rebound_plan_equals_a_new_plan),
+        cmocka_unit_test(updated_plan_equals_a_new_plan),
+        cmocka_unit_test(constant_factor_loop_equals_the_general_loop),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

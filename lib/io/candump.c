@@ -1,4 +1,4 @@
-/* can-utils candump log lines (FORMATS.md section 2). The grammar is the one
+/* can-utils candump log lines (docs/formats.md section 2). The grammar is the one
  * of can-utils lib.c parse_canframe() and of candump.c's log output, made
  * strict where can-utils is lax (it ignores what follows 8 data bytes, takes
  * 3 hex digits up to FFF and lets an 8-digit id set the RTR bit): a replay
@@ -405,6 +405,7 @@ static int read_line(bc_candump_reader *r, size_t *n, int *too_long)
         return 1;
     }
     int c, any = 0;
+    size_t taken = 0;
     while ((c = getc(r->fp)) != EOF) {
         any = 1;
         if (c == '\n')
@@ -413,6 +414,10 @@ static int read_line(bc_candump_reader *r, size_t *n, int *too_long)
             r->buf[(*n)++] = (char)c;
         else
             *too_long = 1;
+        /* a "line" without end (/dev/zero, a binary file) is cut into
+         * pieces, each rejected: the caller sees the input advance */
+        if (++taken >= BC_CANDUMP_LINE_CUT)
+            break;
     }
     if (c == EOF && ferror(r->fp))
         return -EIO;

@@ -1,5 +1,5 @@
 /* CAN logs in the can-utils format written by `candump -l` and read by
- * `canplayer` (shared/docs/FORMATS.md section 2), one frame per line:
+ * `canplayer` (docs/formats.md section 2), one frame per line:
  *
  *   (1436509052.249713) can0 123#DEADBEEF          classic, 11-bit id
  *   (1436509052.250021) can0 1F334455#1122334455667788   classic, 29-bit id
@@ -52,6 +52,8 @@
 #define BC_CANDUMP_LINE_MAX 192
 /* Longest line the reader accepts (longer ones are rejected). */
 #define BC_CANDUMP_READ_MAX 511
+/* a longer line without '\n' is read (and rejected) in pieces of this size */
+#define BC_CANDUMP_LINE_CUT 65536
 #define BC_CANDUMP_ERR_MAX 256
 
 typedef struct bc_can_frame {

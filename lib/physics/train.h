@@ -1,5 +1,5 @@
 /* A train as the physics sees it: vehicles in order from the front, their
- * brakes, friction laws and resistance (MODEL.md sections 1-5). Fixed-size so
+ * brakes, friction laws and resistance (docs/model.md sections 1-5). Fixed-size so
  * that a train can live in caller memory without allocation. Filled by the
  * train-file reader (lib/io/train_file.h) or by code. */
 #ifndef BC_PHYSICS_TRAIN_H
@@ -46,8 +46,9 @@ typedef struct bc_train {
     bc_davis davis; /* lumped resistance of the whole train */
     bc_pipe pipe;
     bc_adhesion_model adhesion_model;
-    double adhesion_mu0; /* <= 0: the model's own */
-    bc_effects effects;  /* model terms of diagnosed effects; all 0: none */
+    double adhesion_mu0;  /* <= 0: the model's own */
+    bc_effects effects;   /* model terms of diagnosed effects; all 0: none */
+    double max_speed_mps; /* the train's maximum speed (train file); 0: not given */
     /* derived by bc_train_finish */
     double mass_kg;
     double equivalent_mass_kg;

@@ -48,6 +48,11 @@ scratch_dir() {
   trap 'for p in "${pids[@]}"; do kill "$p" 2> /dev/null; done; rm -rf "$TMP"' EXIT
 }
 
+# need_python3 WHY: skip the test (exit 77) without python3.
+need_python3() {
+  command -v python3 > /dev/null || { echo "SKIP: python3 is needed $1"; exit 77; }
+}
+
 # demo_dds_conf SOURCE_DIR DOMAIN OUT: the bundled demo's daemon
 # configuration with DDS inputs instead of its CAN log, on DOMAIN, its
 # paths made absolute.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Command-line contract of `bcurve curves` (shared/docs/SCENARIO.md 8):
+# Command-line contract of `bcurve curves` (docs/scenario.md 8):
 # options, exit codes, one-line errors with nothing on stdout, the grid, the
 # number formats, the JSON and SVG forms.
 # Usage: run-curves-cli-tests.sh BCURVE REFERENCE_DIR
@@ -77,7 +77,7 @@ expect_exit 0 "grid 0.1:0.3:0.1 (1e-9 tolerance)" "$BC" curves "$CASE" --speeds 
 [ "$(wc -l < "$TMP/out")" -eq 4 ] && ok "0.1:0.3:0.1 has 3 rows" || bad "0.1:0.3:0.1 rows: $(wc -l < "$TMP/out")"
 expect_exit 0 "--speeds=" "$BC" curves "$CASE" --speeds=100:100:1 --format=csv
 row=$(sed -n 2p "$TMP/out")
-case "$row" in 100,0.826000,0.826000,467.07*,467.07*,762.35*,467.07*,762.35*,762.35*,817.9*,873.46*,1282.35*) ok "100 km/h row (ETCS.md 7.7)" ;; *) bad "100 km/h row: $row" ;; esac
+case "$row" in 100,0.826000,0.826000,467.07*,467.07*,762.35*,467.07*,762.35*,762.35*,817.9*,873.46*,1282.35*) ok "100 km/h row (docs/etcs.md 7.7)" ;; *) bad "100 km/h row: $row" ;; esac
 awk -F, 'NR > 1 { for (k = 4; k <= NF; k++) if ($k != "" && $k !~ /^-?[0-9]+\.[0-9][0-9][0-9]$/) exit 1 }' "$TMP/out" \
   && ok "distances %.3f" || bad "distance format"
 derive v4 's/"baseline": "3.3.0"/"baseline": "4.0.0"/'
@@ -112,6 +112,14 @@ for label in "Lambda PasInP 100%" ">EBD<" ">SBD<" ">EBI<" ">SBI1<" ">SBI2<" ">W<
   grep -qF -- "$label" "$TMP/out" || bad "svg has $label"
 done
 ok "svg legend, title and axes"
+# the target's EoA / SvL (7000 m, the case's) and the indication point at the
+# train state's 160 km/h: the I column of the CSV at 160 km/h, 2682.014 m, to 1 m
+grep -qF ">EoA 7000 m<" "$TMP/out" && grep -qF ">SvL 7000 m<" "$TMP/out" && ok "svg: EoA and SvL marked" || bad "svg: no EoA/SvL marks"
+grep -qF ">indication point 2682 m before R<" "$TMP/out" && ok "svg: indication point at the train's speed" \
+  || bad "svg indication point: $(grep -o 'indication point[^<]*' "$TMP/out")"
+ticks=$(grep -o 'font-size="11" text-anchor="middle">[-0-9.]*<' "$TMP/out" | grep -o '>[-0-9.]*' | tr -d '>' | tr '\n' ' ')
+[ "$(echo "$ticks" | awk '{ s = $2 - $1; for (i = 2; i < NF; i++) if ($(i + 1) - $i != s) { print "uneven"; exit } m = s / 10 ^ int(log(s) / log(10)); print (m == 1 || m == 2 || m == 5) ? "round" : "not" }')" = round ] \
+  && ok "svg: distance ticks in equal 1-2-5 steps ($ticks)" || bad "svg distance ticks: $ticks"
 
 # --- --train: a gamma model derived from a train file (docs/gamma-physics.md "Using it")
 ROOT="$(cd "$(dirname "$0")/../.." && pwd)"
@@ -119,7 +127,7 @@ KORAIL="$ROOT/sim-feeds/trains/korail-7600-20flat.json"
 ADE19="$ROOT/sim-feeds/trains/ade19.json"
 GCASE="$REF/gamma-frinp.json" # freight_P, max 180 km/h, M_NVEBCL 99.999999, EOA 7000 m, -2..+2 permille
 expect_exit 0 "curves --help (train)" "$BC" curves --help
-for opt in --train --train-set --confidence-level "seed 1" "100000 Monte Carlo draws" "no friction statistics" kdry_extrapolated; do
+for opt in --train --train-set --confidence-level "seed 1" "100000 Monte Carlo draws" "without friction statistics is refused" kdry_extrapolated kdry_method "every uncertainty source"; do
   grep -q -- "$opt" "$TMP/out" || bad "curves --help documents $opt"
 done
 ok "curves --help documents --train, its options, the seed and the warnings"
@@ -173,8 +181,7 @@ expect_exit 0 "KORAIL 50 % again" "$BC" curves "$GCASE" --train "$KORAIL" --conf
 cmp -s "$TMP/out" "$TMP/korail50.csv" && ok "--train is reproducible (fixed seed)" || bad "--train output differs between runs"
 expect_exit 0 "KORAIL 99.9999999 %" "$BC" curves "$GCASE" --train "$KORAIL" --confidence-level 99.9999999
 e9=$(ebd120)
-grep -q "warning: .*Kdry_rst at 99.9999999 % is extrapolated" "$TMP/err" && ok "extrapolated Kdry warning at 99.9999999 %" \
-  || bad "extrapolation warning: $(cat "$TMP/err")"
+if grep -q "extrapolated" "$TMP/err"; then bad "extrapolation warning at 99.9999999 %: $(cat "$TMP/err")"; else ok "no extrapolation at 99.9999999 % (importance-sampled full stops)"; fi
 echo "# KORAIL on gamma-frinp, EBD(120 km/h): 50 % $e50 m, 99.9999999 % $e9 m"
 awk -v a="$e50" -v b="$e9" 'BEGIN { exit !(a > 700 && a < 2500 && b > 700 && b < 2500 && b > a) }' \
   && ok "EBD(120) 50 % $e50 m < 99.9999999 % $e9 m, both in 700..2500 m" || bad "EBD(120): 50 % '$e50', 99.9999999 % '$e9'"
@@ -219,7 +226,8 @@ cat > "$TMP/keys.py" << 'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))
 assert d["format"] == "brakecurve-curves/1" and d["train_file"] == sys.argv[2]
-assert d["confidence_level_pct"] == 99.9999999 and d["kdry_extrapolated"] is True
+assert d["confidence_level_pct"] == 99.9999999 and d["kdry_extrapolated"] is False
+assert d["kdry_method"] == "importance" and abs(d["kdry_target_exceed_p"] - 5e-10) < 1e-15
 g = d["gamma"]
 assert g["brake_position"] == "freight_P" and g["kwet_rst"] == [{"v_from_kmh": 0, "k": 1}]
 assert 1 <= len(g["emergency"]["steps"]) <= 7 and g["emergency"]["steps"][0]["v_from_kmh"] == 0
@@ -246,13 +254,15 @@ else
   echo "# SKIP: python3 not found: EBD against the model's arc chain and the json keys not checked"
 fi
 
-# ADE 19: cast iron, no intervals: Kdry_rst = 1, no confidence can be stated
+# ADE 19: cast iron with the train file's spread (cv 0.06): a margin, no
+# NO_STATISTICS; without the spread the train is refused (no margin could be stated)
 expect_exit 0 "ADE 19" "$BC" curves "$GCASE" --train "$ADE19" --speeds 0:80:10
-grep -q "warning: .*ade19.json: no friction law has statistics: Kdry_rst = 1 at every level, no confidence can be stated" \
-  "$TMP/err" && ok "ADE 19: NO_STATISTICS warning" || bad "ADE 19 warning: $(cat "$TMP/err")"
+if grep -q "no friction law has statistics" "$TMP/err"; then bad "ADE 19 with cv: $(cat "$TMP/err")"; else ok "ADE 19 with cv: no NO_STATISTICS warning"; fi
 [ "$(wc -l < "$TMP/out")" -eq 10 ] && ok "ADE 19: 9 rows" || bad "ADE 19 rows: $(wc -l < "$TMP/out")"
 expect_exit 0 "ADE 19 json" "$BC" curves "$GCASE" --train "$ADE19" --speeds 50:50:1 --format json
-grep -qF '"flags":["no_statistics"]' "$TMP/out" && grep -qF '"kdry_extrapolated":false' "$TMP/out" \
-  && ok "ADE 19 json: flags no_statistics" || bad "ADE 19 json flags"
-
+grep -qF '"flags":[]' "$TMP/out" && grep -qF '"kdry_extrapolated":false' "$TMP/out" \
+  && grep -qF '"kdry_method":"importance"' "$TMP/out" && ok "ADE 19 json: no flags, importance-sampled Kdry" || bad "ADE 19 json flags"
+expect_exit 1 "ADE 19 without its spread" "$BC" curves "$GCASE" --train "$ADE19" --train-set vehicles[0].brake.friction.cv=0
+grep -q "ade19.json: no gamma braking model.*no friction law has statistics" "$TMP/err" \
+  && ok "ADE 19 without cv refused, FILE and reason named" || bad "ADE 19 without cv: $(cat "$TMP/err")"
 finish

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Command-line contract of `bcurve montecarlo`: the --json keys, the same
 # output for any --threads, the KORAIL mean and sd against the campaign
-# (shared/reference/korail-freight.md: 754.9 m, 38.25 m; tolerances 5 % and
+# (tests/data/reference/korail-freight.md: 754.9 m, 38.25 m; tolerances 5 % and
 # 50 % as in the issue) with every source sampled, --sources, the curve
 # check (--check-curve: keys, methods, exit 0 / 3), the SVG file, exit 2 on
 # bad arguments.
@@ -43,9 +43,31 @@ expect_exit 0 "other seed" "$BC" montecarlo --train "$KOR" --v0-kmh 120 --brake 
 if [ "$(json_num mean_m "$TMP/out")" != "$mean" ]; then ok "another seed, another mean"; else bad "seed 12 gives the same mean"; fi
 
 expect_exit 0 "svg" "${MC[@]}" --svg "$TMP/h.svg"
-if [ -s "$TMP/h.svg" ] && grep -q "<svg" "$TMP/h.svg" && grep -q "</svg>" "$TMP/h.svg" && grep -q "stopping distance (m)" "$TMP/h.svg" && grep -q ">mean<" "$TMP/h.svg"; then
-  ok "svg histogram written"
+if [ -s "$TMP/h.svg" ] && grep -q "<svg" "$TMP/h.svg" && grep -q "</svg>" "$TMP/h.svg" && grep -q "stopping distance \[m\]" "$TMP/h.svg" && grep -q "stops per [0-9.]* m bin" "$TMP/h.svg"; then
+  ok "svg histogram written, axes with units"
 else bad "svg missing or incomplete"; fi
+# the mean and every quantile marked with its value in metres (the run's
+# JSON, the same for any thread count, to 0.1 m); the axes' tick labels
+# round: equal 1-2-5 steps (plot.c)
+python3 - "$TMP/t1.json" "$TMP/h.svg" > "$TMP/svgcheck" 2>&1 << 'PY'
+import json, math, re, sys
+r = json.load(open(sys.argv[1]))
+svg = open(sys.argv[2]).read()
+labels = re.findall(r'<text[^>]*>([^<]*)</text>', svg)
+assert "mean %.1f m" % r["mean_m"] in labels, "no mean label"
+for p, q in r["quantiles_m"].items():
+    want = "q%s %.1f m" % (p, q)
+    assert want in labels, "no label " + want
+for anchor in ("middle", "end"):
+    ticks = [float(t) for t in re.findall(r'font-size="11" text-anchor="%s">([-0-9.]+)</text>' % anchor, svg)]
+    steps = {round(b - a, 9) for a, b in zip(ticks, ticks[1:])}
+    assert len(ticks) >= 4 and len(steps) == 1, "%s ticks %s" % (anchor, ticks)
+    st = steps.pop()
+    m = st / 10 ** math.floor(math.log10(st))
+    assert min(abs(m - k) for k in (1, 2, 5)) < 1e-6, "step %g not 1-2-5" % st
+print("ok")
+PY
+[ "$(cat "$TMP/svgcheck")" = ok ] && ok "svg: mean and quantiles labelled in m, round 1-2-5 ticks" || bad "svg labels: $(cat "$TMP/svgcheck")"
 if grep -q "^mean " "$TMP/out"; then ok "text summary"; else bad "no text summary: $(cat "$TMP/out")"; fi
 
 # --sources: friction alone, then nothing (every stop the nominal one)
@@ -59,20 +81,29 @@ if awk -v s="$(json_num sd_m "$TMP/out")" 'BEGIN { exit !(s < 1e-6) }'; then ok 
 
 # curve check: importance sampling chosen automatically at 0.99 with 1000
 # runs ((1 - c) N = 10 < 50); the keys; the same output for 1 and 2 threads
-expect_exit 0 "check, auto, 0.99" "${FR[@]}" --check-curve --confidence 0.99 --pilot-runs 300 --json --threads 1
+expect_exit 0 "check, auto, 0.99" "${FR[@]}" --check-curve --confidence 0.99 --pilot-runs 300 --json --threads 1 --check-speeds-kmh 60,120
 cp "$TMP/out" "$TMP/c1.json"
-for key in confidence curve_m exceed_p exceed_se exceed_upper method ess holds; do
+for key in confidence curve_m exceed_p exceed_se exceed_upper method ess holds v_max_kmh worst_v0_kmh holds_at_every_speed derivation speeds; do
   if grep -q "^    \"$key\":" "$TMP/c1.json"; then ok "check key $key"; else bad "check key $key missing"; fi
 done
 if grep -q '"method": "importance"' "$TMP/c1.json" && grep -q '"holds": true' "$TMP/c1.json"; then
   ok "importance sampling chosen, curve holds (exit 0)"
 else bad "check: $(grep -A 20 '"check"' "$TMP/c1.json")"; fi
-expect_exit 0 "check, two threads" "${FR[@]}" --check-curve --confidence 0.99 --pilot-runs 300 --json --threads 2
+python3 -c "
+import json, sys
+c = json.load(open(sys.argv[1]))['check']
+assert c['v_max_kmh'] == 120 and [s['v0_kmh'] for s in c['speeds']] == [60, 120]
+assert c['worst_v0_kmh'] in (60, 120) and c['derivation']['method'] == 'importance'
+assert all(s['exceed_upper'] <= 0.01 for s in c['speeds'])
+" "$TMP/c1.json" && ok "check: model for max_speed_kmh 120 checked at 60 and 120 km/h, worst named" || bad "check speeds: $(grep -A 30 '"speeds"' "$TMP/c1.json")"
+expect_exit 0 "check, two threads" "${FR[@]}" --check-curve --confidence 0.99 --pilot-runs 300 --json --threads 2 --check-speeds-kmh 60,120
 if cmp -s "$TMP/out" "$TMP/c1.json"; then ok "check: same output for --threads 1 and 2"; else bad "check output differs between --threads 1 and 2"; fi
 # plain sampling cannot show 0.999 with 300 stops (Clopper-Pearson bound
 # >= 3 / 300): exit 3, text says so
-expect_exit 3 "check, plain, not shown" "${MC[@]}" --sources friction --check-curve --confidence 0.999 --method plain
+expect_exit 3 "check, plain, not shown" "${MC[@]}" --sources friction --check-curve --confidence 0.999 --method plain --check-speeds-kmh 120 --svg "$TMP/c.svg"
 if grep -q "^curve not shown to hold" "$TMP/out" && grep -q "plain, 300 stops" "$TMP/out"; then ok "text check"; else bad "text check: $(cat "$TMP/out")"; fi
+grep -q ">checked curve [0-9.]* m (99.9 %)</text>" "$TMP/c.svg" && ok "svg: the checked curve distance marked" || bad "svg without the checked curve: $(grep -o 'checked[^<]*' "$TMP/c.svg")"
+! grep -q "checked curve" "$TMP/h.svg" && ok "svg without --check-curve: no curve marked" || bad "curve marked without --check-curve"
 
 expect_exit 0 "help" "$BC" montecarlo --help
 if grep -q -- "--correlation" "$TMP/out" && grep -q -- "--threads" "$TMP/out" && grep -q -- "--check-curve" "$TMP/out" && grep -q -- "--sources" "$TMP/out"; then ok "help documents options"; else bad "help incomplete"; fi
@@ -94,7 +125,17 @@ expect_exit 2 "confidence without check" "${MC[@]}" --confidence 0.99
 expect_exit 2 "check with service" "${MC[@]}" --check-curve --brake service
 expect_exit 2 "bad method" "${MC[@]}" --check-curve --method fast
 expect_exit 2 "pilot runs 5" "${MC[@]}" --check-curve --pilot-runs 5
-expect_exit 2 "curve v max below v0" "${MC[@]}" --check-curve --curve-v-max-kmh 100
+expect_exit 2 "check speed 0" "${MC[@]}" --check-curve --check-speeds-kmh 0
+expect_exit 2 "check speeds not numbers" "${MC[@]}" --check-curve --check-speeds-kmh 60,fast
+expect_exit 1 "check speed above the model's v_max" "${MC[@]}" --check-curve --check-speeds-kmh 130 --runs 20
+grep -q "above the model's v_max 120 km/h" "$TMP/err" && ok "speed above v_max named" || bad "speed above v_max: $(cat "$TMP/err")"
+grep -v '"max_speed_kmh"' "$KOR" > "$TMP/nomax.json"
+expect_exit 1 "check without a max speed" "$BC" montecarlo --train "$TMP/nomax.json" --v0-kmh 120 --brake emergency --runs 20 --seed 1 --check-curve
+grep -q "nomax.json has no max_speed_kmh; give the speed the model must cover with --curve-v-max-kmh" "$TMP/err" \
+  && ok "no max speed: refused, --curve-v-max-kmh named" || bad "no max speed: $(cat "$TMP/err")"
+expect_exit 1 "check without friction statistics" "$BC" montecarlo --train "$SRC/sim-feeds/trains/ade19.json" --v0-kmh 50 \
+  --brake emergency --runs 20 --seed 1 --check-curve --confidence 0.99 --set vehicles[0].brake.friction.cv=0
+grep -q "ade19.json: no friction statistics" "$TMP/err" && ok "no friction statistics: refused" || bad "no statistics: $(cat "$TMP/err")"
 expect_exit 2 "unknown source" "${MC[@]}" --sources friction,snow
 if grep -q -- "--sources: 'snow'" "$TMP/err"; then ok "source message"; else bad "source message: $(cat "$TMP/err")"; fi
 expect_exit 2 "delay cv 2" "${MC[@]}" --delay-cv 2

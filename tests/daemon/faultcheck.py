@@ -10,13 +10,19 @@ import json
 import sys
 
 EVENTS = ('stale', 'bus_off', 'publisher_gone')  # counted per event, not per sample
-DEMO_EB_NS = 121200000000  # the unmodified demo brakes at 121.2 s (sim-feeds/demo/README.md)
+DEMO_EB_NS = 121100000000  # the unmodified demo brakes at 121.1 s (sim-feeds/demo/README.md)
 
 
 def main(argv):
     rec, varsf, reaction, reason, onset, bound = argv[1:7]
     checks = argv[7:]
     lines = [json.loads(l) for l in open(rec)]
+    # a replay's times are the log's (UNIX epoch, docs/daemon.md "Time"):
+    # onsets and bounds are seconds from the log's first frame
+    start = next((l for l in lines if l['topic'] == 'Start'), {})
+    for l in lines:
+        if 'time_ns' in l:
+            l['time_ns'] -= start.get('log_start_ns', 0)
     lim = [l for l in lines if l['topic'] == 'SupervisionLimits']
     health = [l for l in lines if l['topic'] == 'Health']
     vs = {}
@@ -36,7 +42,7 @@ def main(argv):
         first_eb['time_ns'] / 1e9, first_eb['safe_reason']))
     if reaction == 'eb_as_demo':
         say(first_eb is not None and first_eb['time_ns'] == DEMO_EB_NS and
-            first_eb['safe_reason'] == 'none', desc + ', expected 121.2 s (none) as the demo')
+            first_eb['safe_reason'] == 'none', desc + ', expected 121.1 s (none) as the demo')
     elif reaction == 'eb':
         t0, b = float(onset) * 1e9, float(bound) * 1e9
         say(first_eb is not None and t0 <= first_eb['time_ns'] <= t0 + b and

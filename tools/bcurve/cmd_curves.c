@@ -1,6 +1,6 @@
 /* bcurve curves: the ETCS braking curves and supervision limits of one
- * scenario over a speed grid (shared/docs/SCENARIO.md 8; the model is
- * lib/etcs/limits.h, shared/docs/ETCS.md). Everything is computed before the
+ * scenario over a speed grid (docs/scenario.md 8; the model is
+ * lib/etcs/limits.h, docs/etcs.md). Everything is computed before the
  * first byte is written, so that an error leaves stdout empty. */
 #include <errno.h>
 #include <jansson.h>
@@ -23,7 +23,7 @@
  * km/h, and far above any train speed. */
 #define MAX_ROWS 200001
 #define MAX_SPEED_KMH 1000.0
-/* SCENARIO.md 8: i = 0 .. floor((TO - FROM)/STEP + 1e-9), V rounded to
+/* docs/scenario.md 8: i = 0 .. floor((TO - FROM)/STEP + 1e-9), V rounded to
  * 1e-9 km/h. */
 #define GRID_EPS 1e-9
 #define GRID_ROUND 1e9
@@ -104,7 +104,7 @@ static int parse_speeds(const char *text, grid *ret)
     return 0;
 }
 
-/* --- number formats (SCENARIO.md 8) -------------------------------------- */
+/* --- number formats (docs/scenario.md 8) -------------------------------------- */
 
 /* "%.Nf" without a negative zero. */
 static void fmt_fixed(char *buf, size_t len, double x, int decimals)
@@ -389,21 +389,25 @@ static const bc_opt opts[] = {
      "resistance, for speeds up to the\nscenario train's max_speed_kmh (at most 500; above it\nthe "
      "last step is held). Fixed parameters, so that the\nsame files give the same output: at most "
      "7 steps on\n5 km/h keys, 100000 Monte Carlo draws with seed 1,\nfriction scatter common to "
-     "the whole train\n(correlation 1), no spread for laws without intervals\n(cast iron), "
-     "build-up "
-     "simulated with dt 0.01 s.\nThe train becomes a gamma train: the scenario train's\nbrake "
+     "the whole train\n(correlation 1), no spread for laws without intervals\n(cast iron) unless "
+     "the law gives a \"cv\", build-up\nsimulated with dt 0.01 s; then Kdry_rst at the level\n"
+     "used is refitted to full simulated emergency stops\nwith every uncertainty source "
+     "(friction, delays,\nbuild-up, pressure, adhesion, pipe) from every 5 km/h\nfrom 10 km/h to "
+     "max_speed_kmh, to a one-sided 95 %\nbound at half the level's exceedance (plain samples\nor "
+     "importance sampling, docs/margins.md: seconds).\nA train without friction statistics is "
+     "refused.\nThe train becomes a gamma train: the scenario train's\nbrake "
      "position, Kdry_rst at the scenario's M_NVEBCL\n(or --confidence), Kwet_rst = 1 (a train "
      "file\nhas no wet-rail data), no inhibited set\nand no adhesion-independent special brake "
      "(friction\nbrakes only), length_m = the train file's length. Kept\nfrom the scenario: "
      "max_speed_kmh, sb_command,\nsb_feedback, tco_interface, traction_cut_off_s,\n"
      "antenna_offset_m, rotating_mass_nominal_pct and\nnormal_service; kv_int, kr_int and kt_int "
      "(lambda only)\nare ignored. CSV and SVG are unchanged in form; json\nadds train_file, "
-     "confidence_level_pct,\nkdry_extrapolated, gamma (the train.gamma section of a\nscenario as "
+     "confidence_level_pct,\nkdry_extrapolated, kdry_method (plain or importance),\n"
+     "kdry_target_exceed_p, gamma (the train.gamma section of a\nscenario as "
      "used) and gamma_physics (v_max_kmh,\nn_draws, seed, correlation, cv_no_intervals, flags,\n"
      "tail_dof, adhesion_use_max, length_m and\nkdry_rst_levels: Kdry_rst at all ten levels).\nOne "
-     "warning line on stderr ('bcurve: warning: FILE:\n...') when the model has no friction "
-     "statistics\n(Kdry_rst = 1: no confidence can be stated), when its\nKdry_rst at the level "
-     "used is extrapolated beyond the\ndraws, when max_speed_kmh is above the friction data,\nor "
+     "warning line on stderr ('bcurve: warning: FILE:\n...') when max_speed_kmh is above the "
+     "friction data,\nor "
      "when a friction table's intervals were read as\nnormal"},
     {"--set", "--train-set", BC_OPT_SET, F(ct.sets), F(ct.n_sets), 0, BC__CURVES_MAX_SETS, 0, NULL,
      "KEY=VALUE",

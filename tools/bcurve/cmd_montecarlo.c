@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "args.h"
+#include "plot.h"
 #include "gamma/gamma_physics.h"
 #include "io/train_file.h"
 #include "montecarlo/montecarlo.h"
@@ -38,6 +39,8 @@ typedef struct mc_args {
     bc_mc_source source[BC_MC_SOURCES];
     int check, level;
     double confidence, curve_v_max_kmh;
+    int n_check_speeds;
+    double check_speeds_kmh[BC_MC_DERIVE_MAX_SPEEDS];
     bc_mc_check_method method;
     long pilot_runs;
 } mc_args;
@@ -108,6 +111,31 @@ static int opt_confidence(const char *cmd, const char *option, const char *val, 
                      args);
 }
 
+/* --check-speeds-kmh LIST: comma-separated speeds in (0, 500] km/h. */
+static int opt_check_speeds(const char *cmd, const char *option, const char *val, void *args)
+{
+    mc_args *a = args;
+    a->n_check_speeds = 0;
+    const char *p = val;
+    while (*p) {
+        char *end;
+        double v = strtod(p, &end);
+        if (end == p || !(v > 0.0 && v <= 500.0) || (*end && *end != ',') ||
+            a->n_check_speeds == BC_MC_DERIVE_MAX_SPEEDS) {
+            bc_args_error(cmd, "%s: '%s' is not a list of at most %d speeds in (0, 500] km/h",
+                          option, val, BC_MC_DERIVE_MAX_SPEEDS);
+            return -1;
+        }
+        a->check_speeds_kmh[a->n_check_speeds++] = v;
+        p = *end ? end + 1 : end;
+    }
+    if (a->n_check_speeds == 0) {
+        bc_args_error(cmd, "%s: empty list", option);
+        return -1;
+    }
+    return 0;
+}
+
 static int opt_method(const char *cmd, const char *option, const char *val, void *args)
 {
     mc_args *a = args;
@@ -169,10 +197,14 @@ static const bc_opt opts[] = {
     COR(BC_MC_PRESSURE, "pressure"),
     COR(BC_MC_ADHESION, "adhesion"),
     {"--check-curve", NULL, BC_OPT_FLAG, F(check), 0, 0, 0, 0, NULL, NULL,
-     "check the train's physics-derived braking model at\n--confidence: estimate the probability "
-     "that a stop\n(emergency, no running resistance, as the model\nstates it) is longer than the "
-     "model's distance from\nV, with an upper confidence bound; the curve holds\nwhen the bound is "
-     "at most 1 - C"},
+     "check the braking model the onboard uses (derived\nfor the train file's max_speed_kmh from "
+     "full\nsimulated stops with every source, docs/margins.md)\nat --confidence: from every 5 "
+     "km/h from 10 km/h to\nthat speed, estimate the probability that a stop\n(emergency, no "
+     "running resistance, as the model\nstates it) is longer than the model's distance, with\nan "
+     "upper confidence bound; the curve holds when the\nbound is at most 1 - C at every speed; "
+     "the worst\nspeed is reported. A train without friction\nstatistics is refused"},
+    {"--check-speeds-kmh", NULL, BC_OPT_FN, 0, 0, 0, 0, 0, opt_check_speeds, "LIST",
+     "check from these speeds instead (comma-separated,\neach at most the model's maximum speed)"},
     {"--confidence", NULL, BC_OPT_FN, 0, 0, 0, 0, 0, opt_confidence, "C",
      "a fraction, one of the M_NVEBCL levels 0.5, 0.9,\n0.99, ..., 0.999999999 (default "
      "0.999999999)"},
@@ -185,7 +217,7 @@ static const bc_opt opts[] = {
     {"--pilot-runs", NULL, BC_OPT_WHOLE, F(pilot_runs), 0, 100.0, 1e6, 0, NULL, "N",
      "stops per cross-entropy stage, 100..1000000\n(default 1000)"},
     {"--curve-v-max-kmh", NULL, BC_OPT_NUM, F(curve_v_max_kmh), 0, 1e-3, 500.0, 0, NULL, "V",
-     "derive the model on [0, V] (default: --v0-kmh)"},
+     "derive the model on [0, V] (default: the train\nfile's max_speed_kmh)"},
     {"--set", NULL, BC_OPT_SET, F(sets), F(n_sets), 0, MAX_SETS, 0, NULL, "KEY=VALUE",
      "override a train-file field by its path, repeatable"},
     {"--dt-s", NULL, BC_OPT_NUM, F(dt_s), 0, 1e-4, 0.1, 0, NULL, "DT",
@@ -218,11 +250,6 @@ static int check_args(const bc_cmd_spec *spec, void *args, unsigned long long gi
     if (a->check && a->mode != BC_BRAKE_EMERGENCY) {
         bc_args_error(cmd, "--check-curve: the derived model bounds emergency stops; use "
                            "--brake emergency");
-        return -1;
-    }
-    if (a->check && a->curve_v_max_kmh > 0.0 && a->curve_v_max_kmh < a->v0_kmh) {
-        bc_args_error(cmd, "--curve-v-max-kmh: %g is below --v0-kmh %g", a->curve_v_max_kmh,
-                      a->v0_kmh);
         return -1;
     }
     int have_confidence = bc_args_given(spec, given, "--confidence") ||
@@ -288,12 +315,14 @@ static void args_default(mc_args *a)
     a->mask = (1u << (BC_MC_SOURCES + 1)) - 1u;
 }
 
-/* Histogram: about sqrt(N) bins (10..60) over [min, max], the mean (solid)
- * and every reported quantile (dashed) marked and labelled. */
+/* Histogram: about sqrt(N) bins (10..60) over [min, max] on round 1-2-5
+ * axes (plot.h), the mean (solid) and every reported quantile (dashed)
+ * marked and labelled with its value in metres, and with --check-curve the
+ * checked curve distance. */
 static void write_svg(FILE *f, const mc_args *a, const bc_train *t, const double *d,
-                      const bc_mc_result *r)
+                      const bc_mc_result *r, const bc_mc_check *c)
 {
-    enum { W = 800, H = 480, L = 70, R = 20, T = 50, B = 60, MAXB = 60 };
+    enum { W = 800, H = 480, L = 70, R = 20, T = 60, B = 60, MAXB = 60 };
     int nb = (int)sqrt((double)r->n_runs);
     nb = nb < 10 ? 10 : (nb > MAXB ? MAXB : nb);
     long count[MAXB] = {0};
@@ -310,58 +339,45 @@ static void write_svg(FILE *f, const mc_args *a, const bc_train *t, const double
         count[b]++;
         cmax = count[b] > cmax ? count[b] : cmax;
     }
-    const double pw = W - L - R, ph = H - T - B;
-#define XS(v) (L + ((v)-lo) / (hi - lo) * pw)
-#define YS(c) (T + ph - (double)(c) / (double)cmax * ph)
-    fprintf(f,
-            "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%d\" height=\"%d\" "
-            "font-family=\"sans-serif\" font-size=\"12\">\n"
-            "<rect width=\"100%%\" height=\"100%%\" fill=\"white\"/>\n"
-            "<text x=\"%d\" y=\"20\" font-size=\"14\">",
-            W, H, L);
+    bc_plot p = {f, L, T, W - L - R, H - T - B, lo, hi, 0.0, (double)cmax, false};
+    if (c && isfinite(c->curve_m)) {
+        p.x_min = fmin(p.x_min, c->curve_m);
+        p.x_max = fmax(p.x_max, c->curve_m);
+    }
+    bc_plot_round_range(&p.x_min, &p.x_max, 8);
+    bc_plot_round_range(&p.y_min, &p.y_max, 5);
+    bc_plot_begin(f, W, H, t->name);
+    fprintf(f, "<text x=\"%d\" y=\"20\" font-size=\"14\">", L);
     bc_args_xml_text(f, t->name);
     fprintf(f,
             ": %s from %g km/h, %ld runs, seed %llu, correlation %g</text>\n"
             "<text x=\"%d\" y=\"38\">mean %.1f m, sd %.1f m</text>\n",
             bc_brake_mode_name(a->mode), a->v0_kmh, r->n_runs, a->seed, a->correlation, L,
             r->mean_m, r->sd_m);
-    for (int b = 0; b < nb; b++)
+    char ytitle[64];
+    snprintf(ytitle, sizeof ytitle, "stops per %.3g m bin", bw);
+    bc_plot_axes(&p, 8, 5, "stopping distance [m]", ytitle);
+    for (int b = 0; b < nb; b++) {
+        double x0 = bc_plot_px(&p, lo + b * bw), x1 = bc_plot_px(&p, lo + (b + 1) * bw);
+        double y = bc_plot_py(&p, (double)count[b]);
         fprintf(f,
                 "<rect x=\"%.2f\" y=\"%.2f\" width=\"%.2f\" height=\"%.2f\" fill=\"#8fb3d9\" "
                 "stroke=\"#3a6ea5\" stroke-width=\"0.5\"/>\n",
-                XS(lo + b * bw), YS(count[b]), pw / nb, (double)count[b] / (double)cmax * ph);
-    /* axes, ticks */
-    fprintf(f,
-            "<line x1=\"%d\" y1=\"%g\" x2=\"%d\" y2=\"%g\" stroke=\"black\"/>\n"
-            "<line x1=\"%d\" y1=\"%d\" x2=\"%d\" y2=\"%g\" stroke=\"black\"/>\n",
-            L, T + ph, W - R, T + ph, L, T, L, T + ph);
-    for (int k = 0; k <= 5; k++) {
-        const double v = lo + (hi - lo) * k / 5.0;
-        const long c = (long)llround((double)cmax * k / 5.0);
-        fprintf(f,
-                "<text x=\"%.2f\" y=\"%g\" text-anchor=\"middle\">%.0f</text>\n"
-                "<text x=\"%d\" y=\"%.2f\" text-anchor=\"end\">%ld</text>\n",
-                XS(v), T + ph + 18, v, L - 6, YS(c) + 4, c);
+                x0, y, x1 - x0, bc_plot_py(&p, 0.0) - y);
     }
-    fprintf(f,
-            "<text x=\"%g\" y=\"%d\" text-anchor=\"middle\">stopping distance (m)</text>\n"
-            "<text x=\"18\" y=\"%g\" text-anchor=\"middle\" transform=\"rotate(-90 18 %g)\">"
-            "stops per %.2f m bin</text>\n",
-            L + pw / 2, H - 15, T + ph / 2, T + ph / 2, bw);
-    fprintf(f,
-            "<line x1=\"%.2f\" y1=\"%d\" x2=\"%.2f\" y2=\"%g\" stroke=\"#c0392b\" "
-            "stroke-width=\"2\"/>\n<text x=\"%.2f\" y=\"%d\" fill=\"#c0392b\">mean</text>\n",
-            XS(r->mean_m), T, XS(r->mean_m), T + ph, XS(r->mean_m) + 3, T + 12);
-    for (int k = 0; k < r->n_quantiles; k++)
-        fprintf(f,
-                "<line x1=\"%.2f\" y1=\"%d\" x2=\"%.2f\" y2=\"%g\" stroke=\"#27ae60\" "
-                "stroke-dasharray=\"4 3\"/>\n<text x=\"%.2f\" y=\"%d\" fill=\"#27ae60\">"
-                "q%g</text>\n",
-                XS(r->q_m[k]), T, XS(r->q_m[k]), T + ph, XS(r->q_m[k]) + 3, T + 26 + 12 * (k % 3),
-                r->p[k]);
-    fputs("</svg>\n", f);
-#undef XS
-#undef YS
+    char label[96];
+    snprintf(label, sizeof label, "mean %.1f m", r->mean_m);
+    bc_plot_vline(&p, r->mean_m, "#c0392b", "", label, 0);
+    for (int k = 0; k < r->n_quantiles; k++) {
+        snprintf(label, sizeof label, "q%g %.1f m", r->p[k], r->q_m[k]);
+        bc_plot_vline(&p, r->q_m[k], "#27ae60", "4 3", label, 1 + k);
+    }
+    if (c && isfinite(c->curve_m)) {
+        snprintf(label, sizeof label, "checked curve %.1f m (%.10g %%)", c->curve_m,
+                 100.0 * c->confidence);
+        bc_plot_vline(&p, c->curve_m, "#6a0dad", "8 3", label, 1 + r->n_quantiles);
+    }
+    bc_plot_end(f);
 }
 
 /* --csv: one row per stop (docs/formats.md "Monte Carlo stops"). */
@@ -422,8 +438,35 @@ static json_t *check_json(const bc_mc_check *c)
     return o;
 }
 
+static json_t *sweep_json(const bc_mc_check_sweep *w)
+{
+    json_t *o = check_json(&w->check[w->worst]);
+    json_object_set_new(o, "v_max_kmh", json_real(bc_mps_to_kmh(w->v_max_mps)));
+    json_object_set_new(o, "worst_v0_kmh", json_real(bc_mps_to_kmh(w->v0_mps[w->worst])));
+    json_object_set_new(o, "holds_at_every_speed", json_boolean(w->holds));
+    const bc_mc_derive_level *dl = &w->derivation;
+    json_object_set_new(o, "derivation",
+                        json_pack("{s:s, s:f, s:I, s:I, s:f, s:s}", "method",
+                                  bc_mc_check_method_name(dl->method), "target_exceed_p",
+                                  dl->target_p, "trains", (json_int_t)dl->n_trains,
+                                  "min_stops_beyond", (json_int_t)dl->min_hits, "min_ess",
+                                  dl->min_ess, "sources", "all (defaults)"));
+    json_t *sp = json_array();
+    for (int q = 0; q < w->n_speeds; q++) {
+        const bc_mc_check *c = &w->check[q];
+        json_array_append_new(sp, json_pack("{s:f, s:f, s:f, s:f, s:f, s:s, s:b, s:b}", "v0_kmh",
+                                            bc_mps_to_kmh(w->v0_mps[q]), "curve_m", c->curve_m,
+                                            "exceed_p", c->exceed_p, "exceed_se", c->exceed_se,
+                                            "exceed_upper", c->exceed_upper, "method",
+                                            bc_mc_check_method_name(c->method), "degenerate",
+                                            c->degenerate, "holds", c->holds));
+    }
+    json_object_set_new(o, "speeds", sp);
+    return o;
+}
+
 static json_t *result_json(const mc_args *a, const bc_train *t, const bc_mc_result *r,
-                           const bc_mc_check *c)
+                           const bc_mc_check_sweep *c)
 {
     json_t *q = json_object(), *ci = json_object(), *se = json_object();
     for (int k = 0; k < r->n_quantiles; k++) {
@@ -453,7 +496,7 @@ static json_t *result_json(const mc_args *a, const bc_train *t, const bc_mc_resu
     json_object_set_new(o, "dt_s", json_real(a->dt_s));
     json_object_set_new(o, "sources", sources_json(a));
     if (c)
-        json_object_set_new(o, "check", check_json(c));
+        json_object_set_new(o, "check", sweep_json(c));
     return o;
 }
 
@@ -489,6 +532,24 @@ static void print_check(const bc_mc_check *c)
     printf("curve %s\n", c->holds ? "holds" : "not shown to hold");
 }
 
+static void print_sweep(const bc_mc_check_sweep *w)
+{
+    const bc_mc_derive_level *dl = &w->derivation;
+    printf("model derived for v_max %g km/h from full simulated stops (every source, %s "
+           "sampling, %ld trains, target exceedance %.3g at a one-sided 95 %% bound)\n",
+           bc_mps_to_kmh(w->v_max_mps), bc_mc_check_method_name(dl->method), dl->n_trains,
+           dl->target_p);
+    for (int q = 0; q < w->n_speeds; q++) {
+        const bc_mc_check *c = &w->check[q];
+        printf("  from %6.1f km/h: model %8.2f m, P(stop > curve) %.4g, bound %.4g%s\n",
+               bc_mps_to_kmh(w->v0_mps[q]), c->curve_m, c->exceed_p, c->exceed_upper,
+               c->holds ? "" : (c->degenerate ? "  DEGENERATE" : "  EXCEEDS"));
+    }
+    printf("worst speed %g km/h:\n", bc_mps_to_kmh(w->v0_mps[w->worst]));
+    print_check(&w->check[w->worst]);
+    printf("the curve %s at every speed checked\n", w->holds ? "holds" : "is not shown to hold");
+}
+
 int bc_cmd_montecarlo(int argc, char **argv)
 {
     mc_args a;
@@ -499,6 +560,7 @@ int bc_cmd_montecarlo(int argc, char **argv)
     char err[512];
     int exit_code = BC_EXIT_FAILURE;
     bc_out svg = {NULL, NULL, "", 0}, csv = {NULL, NULL, "", 0};
+    bc_mc_check_sweep *c = NULL;
     bc_train *t = malloc(sizeof *t);
     double *d = malloc((size_t)a.runs * sizeof *d);
     bc_mc_stop *stops = a.csv_path ? malloc((size_t)a.runs * sizeof *stops) : NULL;
@@ -529,7 +591,18 @@ int bc_cmd_montecarlo(int argc, char **argv)
         p.progress_ctx = &prog;
     }
     bc_mc_result r;
-    bc_mc_check c;
+    c = a.check ? malloc(sizeof *c) : NULL;
+    if (a.check && !c) {
+        bc_args_error(CMD, "out of memory");
+        goto out;
+    }
+    if (a.check && !(a.curve_v_max_kmh > 0.0) && !(t->max_speed_mps > 0.0)) {
+        bc_args_error(CMD,
+                      "--check-curve: %s has no max_speed_kmh; give the speed the model must "
+                      "cover with --curve-v-max-kmh",
+                      a.train_path);
+        goto out;
+    }
     rc = bc_mc_run_stops(t, &p, stops, d, &r);
     if (rc == 0 && a.check) {
         bc_mc_check_params cp;
@@ -538,13 +611,32 @@ int bc_cmd_montecarlo(int argc, char **argv)
         cp.method = a.method;
         cp.pilot_runs = a.pilot_runs;
         cp.curve_v_max_mps = bc_kmh_to_mps(a.curve_v_max_kmh);
-        rc = bc_mc_check_curve(t, &p, &cp, &c);
-        if (rc == -EDOM) {
+        double v0[BC_MC_DERIVE_MAX_SPEEDS];
+        for (int q = 0; q < a.n_check_speeds; q++)
+            v0[q] = bc_kmh_to_mps(a.check_speeds_kmh[q]);
+        bc_mc_params pc = p; /* the check reports no progress */
+        pc.progress = NULL;
+        rc = bc_mc_check_model(t, &pc, &cp, v0, a.n_check_speeds, c);
+        const char *why = NULL;
+        if (rc == -EDOM)
+            why = "no gamma model can be derived from the friction (-EDOM: adhesion reached at "
+                  "mean friction or no deceleration)";
+        else if (rc == -ENODATA)
+            why = "no friction statistics (no law with intervals or a \"cv\"): the derived "
+                  "curve would state no friction margin; give the law a spread "
+                  "(docs/train-file.md)";
+        else if (rc == -ERANGE)
+            why = "the derivation has too few simulated stops beyond a level";
+        if (why) {
             bc_progress_end(&prog);
-            bc_args_error(CMD,
-                          "%s: no gamma model can be derived from the friction (-EDOM: "
-                          "adhesion reached at mean friction or no deceleration)",
-                          a.train_path);
+            bc_args_error(CMD, "%s: %s", a.train_path, why);
+            goto out;
+        }
+        if (rc == -EINVAL) {
+            bc_progress_end(&prog);
+            bc_args_error(CMD, "--check-speeds-kmh: a speed above the model's v_max %g km/h",
+                          a.curve_v_max_kmh > 0.0 ? a.curve_v_max_kmh
+                                                  : bc_mps_to_kmh(t->max_speed_mps));
             goto out;
         }
     }
@@ -565,7 +657,12 @@ int bc_cmd_montecarlo(int argc, char **argv)
     if (a.svg_path) {
         if (bc_out_open(&svg, CMD, "--svg", a.svg_path) < 0)
             goto out;
-        write_svg(svg.f, &a, t, d, &r);
+        /* the histogram is of the stops from v0: mark the curve checked from v0 */
+        const bc_mc_check *cv0 = NULL;
+        for (int q = 0; c && q < c->n_speeds; q++)
+            if (fabs(c->v0_mps[q] - p.v0_mps) < 1e-9)
+                cv0 = &c->check[q];
+        write_svg(svg.f, &a, t, d, &r, cv0);
         if (bc_out_close(&svg, CMD, "--svg") < 0)
             goto out;
     }
@@ -576,11 +673,11 @@ int bc_cmd_montecarlo(int argc, char **argv)
         if (bc_out_close(&csv, CMD, "--csv") < 0)
             goto out;
     }
-    exit_code = a.check && !c.holds ? EXIT_NOT_SHOWN : BC_EXIT_OK;
+    exit_code = a.check && !c->holds ? EXIT_NOT_SHOWN : BC_EXIT_OK;
     if (svg.to_stdout || csv.to_stdout)
         goto out; /* that file is the output */
     if (a.json) {
-        json_t *o = result_json(&a, t, &r, a.check ? &c : NULL);
+        json_t *o = result_json(&a, t, &r, c);
         char *text = json_dumps(o, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(10));
         json_decref(o);
         if (!text) {
@@ -593,13 +690,14 @@ int bc_cmd_montecarlo(int argc, char **argv)
     } else {
         print_text(&a, t, &r);
         if (a.check)
-            print_check(&c);
+            print_sweep(c);
     }
     if (bc_stdout_finish(CMD) < 0)
         exit_code = BC_EXIT_FAILURE;
 out:
     bc_out_abort(&svg);
     bc_out_abort(&csv);
+    free(c);
     free(stops);
     free(d);
     free(t);

@@ -15,6 +15,7 @@
 
 #include "args.h"
 #include "ddsio/dds.h"
+#include "dds_json.h"
 #include "etcs/onboard.h"
 #include "etcs/supervise.h"
 #include "physics/units.h"
@@ -27,6 +28,7 @@ typedef struct watch_args {
     const char *train_id;
     int domain;
     int json;
+    int curves;           /* --curves: BrakingCurves too */
     long count;           /* 0: unlimited */
     double timeout_s;     /* 0: none */
     const char *security; /* identity bundle, NULL: none */
@@ -39,9 +41,12 @@ static const bc_opt opts[] = {
     BC_OPT_ROW_DOMAIN(watch_args, domain, BC_OPT_ONCE, "DDS domain id, 0..230 (default 0)"),
     {"--json", NULL, BC_OPT_FLAG, F(json), 0, 0, 0, 0, NULL, NULL,
      "one JSON object per line: \"topic\" and the sample's fields\nunder their IDL names, SI "
-     "units, null for NaN"},
+     "units, null for NaN, \"source_time_ns\"\n(the writer's DDS timestamp)"},
+    {"--curves", NULL, BC_OPT_FLAG, F(curves), 0, 0, 0, 0, NULL, NULL,
+     "also print the BrakingCurves samples (brakecurve/BrakingCurves):\nper target its kind, "
+     "location, target speed and, per sampled\nspeed, the EBD EBI SBD SBI W P I locations [m]"},
     {"--count", NULL, BC_OPT_WHOLE, F(count), 0, 1, 1e9, BC_OPT_ONCE, NULL, "N",
-     "exit after N samples (both topics together), N >= 1"},
+     "exit after N samples (every topic together), N >= 1"},
     {"--timeout-s", NULL, BC_OPT_NUM, F(timeout_s), 0, 0, 86400, BC_OPT_ONCE | BC_OPT_LO_OPEN, NULL,
      "T", "exit after T seconds, 0 < T <= 86400"},
     BC_OPT_ROW_SECURITY(watch_args, security,
@@ -53,8 +58,8 @@ static const bc_opt opts[] = {
 
 static const bc_cmd_spec spec = {
     CMD,
-    "usage: bcurve watch [--train-id ID] [--domain N] [--json] [--count N] [--timeout-s T]\n"
-    "                    [--security DIR]\n",
+    "usage: bcurve watch [--train-id ID] [--domain N] [--json] [--curves] [--count N]\n"
+    "                    [--timeout-s T] [--security DIR]\n",
     "Subscribe to the DDS topics brakecurve/SupervisionLimits and brakecurve/Health\n"
     "(docs/dds.md) and print one line per sample as it arrives: for the limits the\n"
     "train, cycle, status, monitoring type, estimated, permitted and EBI speeds\n"
@@ -153,14 +158,12 @@ static void print_health_text(const brakecurve_Health *h)
 
 /* ------------------------------------------------------------- JSON form */
 
-static void set_real(json_t *o, const char *key, double v)
-{
-    json_object_set_new(o, key, isfinite(v) ? json_real(v) : json_null());
-}
-
-/* One line per sample; the format key last, after topic and train_id. */
+/* One line per sample (dds_json.h); the format key last, after topic and
+ * train_id and the fields. */
 static void emit(json_t *o)
 {
+    if (!o)
+        return;
     json_object_set_new(o, "format", json_string("brakecurve-watch/1"));
     char *s = json_dumps(o, JSON_COMPACT | JSON_PRESERVE_ORDER);
     if (s) {
@@ -170,103 +173,76 @@ static void emit(json_t *o)
     json_decref(o);
 }
 
-static void print_limits_json(const brakecurve_SupervisionLimits *s, const bc_dds_sample_info *info)
+/* ---------------------------------------------------------------- curves */
+
+/* A distance in metres with one decimal, "-" for NaN. */
+static const char *metres(char *buf, size_t n, double d)
 {
-    json_t *o = json_object();
-    json_object_set_new(o, "topic", json_string("SupervisionLimits"));
-    json_object_set_new(o, "train_id", json_string(s->train_id));
-    json_object_set_new(o, "cycle", json_integer((json_int_t)s->cycle));
-    json_object_set_new(o, "input_time_ns", json_integer(s->input_time_ns));
-    json_object_set_new(o, "output_time_ns", json_integer(s->output_time_ns));
-    json_object_set_new(o, "source_time_ns", json_integer(info->source_time_ns));
-    json_object_set_new(o, "curves_version", json_integer(s->curves_version));
-    json_object_set_new(o, "monitoring",
-                        json_string(bc_sup_monitoring_name((bc_sup_monitoring)s->monitoring)));
-    json_object_set_new(o, "status", json_string(bc_sup_status_name((bc_sup_status)s->status)));
-    json_object_set_new(o, "safe_reason",
-                        json_string(bc_safe_reason_name((bc_safe_reason)s->safe_reason)));
-    json_object_set_new(o, "warning", json_boolean(s->warning));
-    json_object_set_new(o, "tco", json_boolean(s->tco));
-    json_object_set_new(o, "sb", json_boolean(s->sb));
-    json_object_set_new(o, "eb", json_boolean(s->eb));
-    set_real(o, "v_est_mps", s->v_est_mps);
-    set_real(o, "v_mrsp_mps", s->v_mrsp_mps);
-    set_real(o, "v_permitted_mps", s->v_permitted_mps);
-    set_real(o, "v_warning_mps", s->v_warning_mps);
-    set_real(o, "v_sbi_mps", s->v_sbi_mps);
-    set_real(o, "v_ebi_mps", s->v_ebi_mps);
-    set_real(o, "v_release_mps", s->v_release_mps);
-    set_real(o, "v_target_mps", s->v_target_mps);
-    set_real(o, "target_distance_m", s->target_distance_m);
-    set_real(o, "indication_distance_m", s->indication_distance_m);
-    json_object_set_new(o, "mrdt_index", json_integer(s->mrdt_index));
-    emit(o);
+    if (isnan(d))
+        snprintf(buf, n, "-");
+    else
+        snprintf(buf, n, "%.1f", d);
+    return buf;
 }
 
-static void print_health_json(const brakecurve_Health *h, const bc_dds_sample_info *info)
+static void print_curves_text(const brakecurve_BrakingCurves *c)
 {
-    json_t *o = json_object();
-    json_object_set_new(o, "topic", json_string("Health"));
-    json_object_set_new(o, "train_id", json_string(h->train_id));
-    json_object_set_new(o, "output_time_ns", json_integer(h->output_time_ns));
-    json_object_set_new(o, "source_time_ns", json_integer(info->source_time_ns));
-    json_object_set_new(o, "last_cycle", json_integer((json_int_t)h->last_cycle));
-    json_object_set_new(o, "cycle_overruns", json_integer((json_int_t)h->cycle_overruns));
-    json_object_set_new(o, "stats_cycles", json_integer(h->stats_cycles));
-    json_object_set_new(o, "cycle_time_min_us", json_integer(h->cycle_time_min_us));
-    json_object_set_new(o, "cycle_time_median_us", json_integer(h->cycle_time_median_us));
-    json_object_set_new(o, "cycle_time_p99_us", json_integer(h->cycle_time_p99_us));
-    json_object_set_new(o, "cycle_time_max_us", json_integer(h->cycle_time_max_us));
-    json_t *inputs = json_object();
-    for (int k = 0; k < brakecurve_INPUT_KIND_COUNT; k++) {
-        const brakecurve_InputHealth *in = &h->inputs[k];
-        json_t *j = json_object();
-        json_object_set_new(j, "age_ns", json_integer(in->age_ns));
-        json_object_set_new(j, "accepted", json_integer((json_int_t)in->accepted));
-        json_t *rej = json_object();
-        for (int r = 0; r < brakecurve_REJECT_REASON_COUNT; r++)
-            json_object_set_new(rej, bc_dds_reject_reason_name(r),
-                                json_integer((json_int_t)in->rejected[r]));
-        json_object_set_new(j, "rejected", rej);
-        json_object_set_new(j, "lost", json_integer((json_int_t)in->lost));
-        json_object_set_new(j, "superseded", json_integer((json_int_t)in->superseded));
-        json_object_set_new(inputs, bc_dds_input_kind_name(k), j);
+    printf("curves %s version %u cycle %llu: %u targets, confidence %.4g %%\n", c->train_id,
+           c->curves_version, (unsigned long long)c->cycle, c->n_targets, c->confidence_level_pct);
+    static const char *const kinds[] = {"eoa_svl", "loa", "mrsp"};
+    for (uint32_t i = 0; i < c->n_targets && i < brakecurve_CURVES_MAX_TARGETS; i++) {
+        const brakecurve_TargetCurves *t = &c->targets[i];
+        char vt[32];
+        printf("  target %u %s at %.1f m, V_target %s km/h, %u points (V km/h: EBD EBI SBD SBI W "
+               "P I m)\n",
+               i, (unsigned)t->kind < 3 ? kinds[t->kind] : "?", t->location_m,
+               kmh(vt, sizeof vt, t->v_target_mps), t->n_points);
+        for (uint32_t k = 0; k < t->n_points && k < brakecurve_CURVE_MAX_POINTS; k++) {
+            const brakecurve_CurvePoint *p = &t->points[k];
+            char b[7][32], v[32];
+            printf("    %s: %s %s %s %s %s %s %s\n", kmh(v, sizeof v, p->v_mps),
+                   metres(b[0], 32, p->ebd_m), metres(b[1], 32, p->ebi_m),
+                   metres(b[2], 32, p->sbd_m), metres(b[3], 32, p->sbi_m), metres(b[4], 32, p->w_m),
+                   metres(b[5], 32, p->p_m), metres(b[6], 32, p->i_m));
+        }
     }
-    json_object_set_new(o, "inputs", inputs);
-    emit(o);
 }
 
-/* Print every sample the readers hold, limits first, up to `left` of them.
- * Returns the number printed or a negative errno. */
-static long drain(bc_dds *dds, bool json, long left)
+/* Print every sample the readers hold, limits first, then health, then
+ * curves (with --curves), up to `left` of them. Returns the number printed
+ * or a negative errno. */
+static long drain(bc_dds *dds, bool json, bool with_curves, long left)
 {
+    static const bc_dds_topic order[] = {BC_DDS_SUPERVISION_LIMITS, BC_DDS_HEALTH,
+                                         BC_DDS_BRAKING_CURVES};
+    /* the largest sample (50 kB): static, one watch per process */
+    static union {
+        brakecurve_SupervisionLimits lim;
+        brakecurve_Health h;
+        brakecurve_BrakingCurves c;
+    } u;
     long printed = 0;
     bc_dds_sample_info info;
-    while (left == 0 || printed < left) {
-        brakecurve_SupervisionLimits lim;
-        int rc = bc_dds_take_next(dds, BC_DDS_SUPERVISION_LIMITS, &lim, &info);
-        if (rc < 0)
-            return rc;
-        if (rc == 0)
-            break;
-        if (json)
-            print_limits_json(&lim, &info);
-        else
-            print_limits_text(&lim);
-        printed++;
-    }
-    while (left == 0 || printed < left) {
-        brakecurve_Health h;
-        int rc = bc_dds_take_next(dds, BC_DDS_HEALTH, &h, &info);
-        if (rc < 0)
-            return rc;
-        if (rc == 0)
-            break;
-        if (json)
-            print_health_json(&h, &info);
-        else
-            print_health_text(&h);
-        printed++;
+    for (size_t k = 0; k < sizeof order / sizeof order[0]; k++) {
+        bc_dds_topic t = order[k];
+        if (t == BC_DDS_BRAKING_CURVES && !with_curves)
+            continue;
+        while (left == 0 || printed < left) {
+            int rc = bc_dds_take_next(dds, t, &u, &info);
+            if (rc < 0)
+                return rc;
+            if (rc == 0)
+                break;
+            if (json)
+                emit(bc_dds_json(t, &u, &info));
+            else if (t == BC_DDS_SUPERVISION_LIMITS)
+                print_limits_text(&u.lim);
+            else if (t == BC_DDS_HEALTH)
+                print_health_text(&u.h);
+            else
+                print_curves_text(&u.c);
+            printed++;
+        }
     }
     fflush(stdout);
     return printed;
@@ -274,7 +250,7 @@ static long drain(bc_dds *dds, bool json, long left)
 
 int bc_cmd_watch(int argc, char **argv)
 {
-    watch_args a = {NULL, 0, 0, 0, 0.0, NULL};
+    watch_args a = {NULL, 0, 0, 0, 0, 0.0, NULL};
     int rc = bc_args_parse(&spec, argc, argv, &a);
     if (rc != BC_ARGS_CONTINUE)
         return rc;
@@ -284,6 +260,8 @@ int bc_cmd_watch(int argc, char **argv)
     cfg.train_id = a.train_id;
     cfg.domain_id = a.domain;
     cfg.readers = BC_DDS_BIT(BC_DDS_SUPERVISION_LIMITS) | BC_DDS_BIT(BC_DDS_HEALTH);
+    if (a.curves)
+        cfg.readers |= BC_DDS_BIT(BC_DDS_BRAKING_CURVES);
     cfg.writers = 0;
     cfg.reader_depth = WATCH_DEPTH;
     if (bc_args_dds_security(CMD, a.security, &cfg) < 0)
@@ -295,19 +273,14 @@ int bc_cmd_watch(int argc, char **argv)
         return BC_EXIT_FAILURE;
     }
 
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
+    bc_args_on_stop_signals(on_signal);
 
     const int64_t start_ns = ddsrt_time_monotonic().v;
     const int64_t timeout_ns = a.timeout_s > 0 ? (int64_t)(a.timeout_s * 1e9) : -1;
     long printed = 0;
     int status = BC_EXIT_OK;
     while (!interrupted) {
-        long n = drain(&dds, a.json, a.count > 0 ? a.count - printed : 0);
+        long n = drain(&dds, a.json, a.curves, a.count > 0 ? a.count - printed : 0);
         if (n < 0) {
             fprintf(stderr, "bcurve: DDS domain %d: take failed: %s\n", a.domain,
                     strerror((int)-n));

@@ -18,7 +18,7 @@
 
 #define CMD "curves"
 /* Step keys are printed in km/h rounded to 1e-9 km/h, like the grid
- * (SCENARIO.md 8): they were computed once from km/h (multiples of 5). */
+ * (docs/scenario.md 8): they were computed once from km/h (multiples of 5). */
 #define KMH_ROUND 1e9
 
 /* The ten M_NVEBCL levels as spelled in files and messages. */
@@ -207,6 +207,9 @@ void bc__curves_train_write_json(FILE *out, const curves_train *ct)
     fputs(",\"confidence_level_pct\":", out);
     bc__curves_json_number(out, level_pct[ct->level]);
     fprintf(out, ",\"kdry_extrapolated\":%s", g->kdry_extrapolated[ct->level] ? "true" : "false");
+    fprintf(out, ",\"kdry_method\":\"%s\",\"kdry_target_exceed_p\":",
+            bc_mc_check_method_name(ct->gt.derivation.method));
+    bc__curves_json_number(out, ct->gt.derivation.target_p);
     /* train.gamma of a scenario file, as used */
     fprintf(out, ",\n\"gamma\":{\"brake_position\":\"%s\",\"emergency\":",
             position_names[ct->gt.position]);
