@@ -250,7 +250,7 @@ static void publish_track(bc_daemon *d, bc_dds *dds, int64_t now_ns)
     const bc_track *tr = &d->ob->sc.track;
     t->curves_version = d->curves_version;
     t->cycle = d->ob->cycle;
-    t->output_time_ns = now_ns;
+    t->output_time_ns = bc_daemon_epoch_ns(d, now_ns);
     t->level = tr->level;
     t->target_kind = (brakecurve_TargetKind)tr->target.kind;
     bool eoa = tr->target.kind == BC_TARGET_EOA_SVL;

@@ -171,7 +171,8 @@ void bc_record_track(FILE *f, const bc_daemon *d, int64_t now_ns)
     fprintf(f,
             "{\"topic\":\"TrackProfile\",\"train_id\":\"%s\",\"time_ns\":%" PRId64
             ",\"curves_version\":%" PRIu32 ",\"level\":%d,\"target_kind\":\"%s\"",
-            d->cfg.train_id, now_ns, d->curves_version, tr->level, target_kinds[tr->target.kind]);
+            d->train_id_json, bc_daemon_epoch_ns(d, now_ns), d->curves_version, tr->level,
+            target_kinds[tr->target.kind]);
     num(f, "eoa_m", eoa ? tr->target.eoa_m : tr->target.location_m);
     num(f, "svl_m", eoa ? tr->target.svl_m : NAN);
     num(f, "v_target_mps", eoa ? 0.0 : tr->target.speed_mps);

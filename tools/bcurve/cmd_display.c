@@ -651,6 +651,14 @@ static int run_record(const display_args *a, int64_t deadline_ns)
         json_t *o = json_loadb(line, (size_t)n, 0, &jerr);
         json_t *topic = o ? json_object_get(o, "topic") : NULL;
         json_t *tns = o ? json_object_get(o, "time_ns") : NULL;
+        if (json_is_string(topic) && strcmp(json_string_value(topic), "Start") == 0) {
+            /* a daemon start (records are appended, docs/daemon.md): the run
+             * after it has its own time base, so play it from now on */
+            json_decref(o);
+            first = true;
+            w0 = mono_ns();
+            continue;
+        }
         int k = json_is_string(topic) ? event_kind(json_string_value(topic)) : -1;
         if (!o || k < 0 || k == EV_DISPLAY || !json_is_integer(tns)) {
             fprintf(stderr,
