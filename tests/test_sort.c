@@ -77,10 +77,41 @@ static void same_order_as_qsort_without_allocating(void **state)
     }
 }
 
+/* bc_sort_doubles (the ETCS context's key lists): qsort's order for every
+ * size up to N_MAX, sorted, reversed, all equal and random inputs (the shell
+ * sort's gaps up to 701 are all exercised), no allocation. */
+static void doubles_same_order_as_qsort_without_allocating(void **state)
+{
+    (void)state;
+    static double a[N_MAX], b[N_MAX];
+    bc_rng rng;
+    bc_rng_seed(&rng, 11);
+    for (int kind = 0; kind < 4; kind++) {
+        for (size_t n = 0; n <= N_MAX; n += (n < 40 ? 1 : 53)) {
+            for (size_t i = 0; i < n; i++) {
+                double v = bc_rng_uniform(&rng) * 2000.0 - 1000.0;
+                a[i] = kind == 0 ? v : kind == 1 ? (double)i : kind == 2 ? -(double)i : 3.25;
+                if (kind == 0 && i % 7 == 0)
+                    a[i] = 1.5; /* repeats must stay */
+            }
+            memcpy(b, a, n * sizeof *a);
+            unsigned long before = mallocs;
+            bc_sort_doubles(a, n);
+            assert_int_equal(mallocs, before);
+            qsort(b, n, sizeof *b, cmp_double);
+            for (size_t i = 0; i < n; i++) {
+                if (a[i] != b[i])
+                    fail_msg("kind %d, n %zu: element %zu differs from qsort's", kind, n, i);
+            }
+        }
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(same_order_as_qsort_without_allocating),
+        cmocka_unit_test(doubles_same_order_as_qsort_without_allocating),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -53,12 +53,6 @@ static double step_eval0(const bc_step_fn *f, double x, double dflt)
     return f->n > 0 ? bc_step_fn_eval(f, x) : dflt;
 }
 
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
 /* Append the keys of f to keys[*n] (capacity cap); returns -ENOSPC if full. */
 static int keys_add(double *keys, int *n, int cap, const bc_step_fn *f)
 {
@@ -76,7 +70,7 @@ static int keys_unique(double *keys, int n)
 {
     /* no allocation: a context is prepared in the loop (glibc's qsort mallocs
      * for 128 doubles and more, e.g. 64 gradients' breaks) */
-    bc_sort(keys, (size_t)n, sizeof *keys, cmp_double);
+    bc_sort_doubles(keys, (size_t)n);
     int m = 0;
     for (int k = 0; k < n; k++) {
         if (m == 0 || keys[k] != keys[m - 1])

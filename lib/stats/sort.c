@@ -39,3 +39,21 @@ void bc_sort(void *base, size_t n, size_t size, int (*cmp)(const void *, const v
         sift_down(x, 0, end, size, cmp);
     }
 }
+
+void bc_sort_doubles(double *x, size_t n)
+{
+    /* Ciura's gap sequence, extended by x 2.25 beyond 701 */
+    static const size_t gaps[] = {8660, 3849, 1750, 701, 301, 132, 57, 23, 10, 4, 1};
+    for (size_t g = 0; g < sizeof gaps / sizeof gaps[0]; g++) {
+        size_t gap = gaps[g];
+        if (gap >= n)
+            continue;
+        for (size_t i = gap; i < n; i++) {
+            double v = x[i];
+            size_t j = i;
+            for (; j >= gap && x[j - gap] > v; j -= gap)
+                x[j] = x[j - gap];
+            x[j] = v;
+        }
+    }
+}

@@ -10,4 +10,10 @@
  * contract), by heap sort: O(n log n), not stable, no allocation. */
 void bc_sort(void *base, size_t n, size_t size, int (*cmp)(const void *, const void *));
 
+/* Sort n doubles at x in ascending order, in place, without allocation and
+ * without a comparison call per step (shell sort, Ciura's gaps): for the
+ * short key lists of an ETCS context (tens to a few hundred keys). NaN
+ * elements end in unspecified places. */
+void bc_sort_doubles(double *x, size_t n);
+
 #endif
