@@ -190,7 +190,7 @@ if command -v script > /dev/null; then
   "${PROG[@]}" > /dev/null 2> "$TMP/err"
   [ ! -s "$TMP/err" ] && ok "montecarlo: no progress when stderr is not a terminal" || bad "stderr not a terminal: $(cat "$TMP/err")"
   script -qec "${DG[*]} --max-effects 1" /dev/null > "$TMP/tty.txt" 2>&1
-  grep -q 'bcurve diagnose: 7/7 fits' "$TMP/tty.txt" && ok "diagnose: progress on a terminal, complete at the end" \
+  grep -Eq 'bcurve diagnose: ([0-9]+)/\1 fits' "$TMP/tty.txt" && ok "diagnose: progress on a terminal, complete at the end" \
     || bad "diagnose progress: $(head -c 400 "$TMP/tty.txt")"
   script -qec "${DG[*]} --max-effects 1 --quiet" /dev/null > "$TMP/tty.txt" 2>&1
   grep -q 'fits' "$TMP/tty.txt" && bad "diagnose --quiet shows progress" || ok "diagnose --quiet: no progress"
