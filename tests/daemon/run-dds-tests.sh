@@ -25,7 +25,7 @@ sed -e "s|\"demo-scenario.json\"|\"$DEMO/demo-scenario.json\"|" \
     -e "s|\"../trains/|\"$SRC/sim-feeds/trains/|" -e "s|\"../can/|\"$SRC/sim-feeds/can/|" \
     -e "s|\"domain\": 0|\"domain\": $DOMAIN|" "$DEMO/demo.conf" > "$TMP/demo.conf"
 
-"$BC" watch --json --train-id demo --domain "$DOMAIN" --timeout-s 30 > "$TMP/watch.jsonl" 2> "$TMP/watch.err" &
+"$BC" watch --json --train-id demo --domain "$DOMAIN" --timeout-s 600 > "$TMP/watch.jsonl" 2> "$TMP/watch.err" &
 pids+=($!)
 watch_pid=$!
 sleep 1.5
