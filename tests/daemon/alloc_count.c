@@ -1,8 +1,11 @@
 /* LD_PRELOAD shim for the daemon's allocation test (run-alloc-tests.sh):
  * counts malloc, calloc, realloc and the aligned allocators called by the
- * process's main thread (brakecurved's fixed-step loop) inside a time
- * window [BC_ALLOC_FROM_MS, BC_ALLOC_TO_MS) after the program started, and
- * writes "main_thread_allocations: N" to the file BC_ALLOC_OUT at exit.
+ * process's main thread (brakecurved's fixed-step loop) inside a window of
+ * loop cycles [BC_ALLOC_FROM_CYCLE, BC_ALLOC_TO_CYCLE): a cycle is one
+ * absolute sleep of the main thread (lib/platform/clock.c's
+ * clock_nanosleep with TIMER_ABSTIME), so the window does not depend on how
+ * long start-up takes. At exit it writes "main_thread_allocations: N" and
+ * "loop_cycles: N" (the sleeps seen) to the file BC_ALLOC_OUT.
  * Other threads (the DDS writer, Cyclone's own) are not counted. The real
  * allocator is glibc's __libc_* entry points, so no dlsym recursion. */
 #define _GNU_SOURCE
@@ -10,6 +13,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <sys/syscall.h>
+#include <errno.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -18,26 +22,33 @@ extern void *__libc_calloc(size_t, size_t);
 extern void *__libc_realloc(void *, size_t);
 extern void *__libc_memalign(size_t, size_t);
 
-static int64_t t0_ns, from_ns = -1, to_ns = -1;
+static long long from_cycle = -1, to_cycle = -1;
+static volatile long long cycles;
 static unsigned long count;
 static pid_t main_tid;
-
-static int64_t now_ns(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
-}
 
 __attribute__((constructor)) static void start(void)
 {
     main_tid = getpid();
-    t0_ns = now_ns();
-    const char *a = getenv("BC_ALLOC_FROM_MS"), *b = getenv("BC_ALLOC_TO_MS");
+    const char *a = getenv("BC_ALLOC_FROM_CYCLE"), *b = getenv("BC_ALLOC_TO_CYCLE");
     if (a && b) {
-        from_ns = atoll(a) * 1000000;
-        to_ns = atoll(b) * 1000000;
+        from_cycle = atoll(a);
+        to_cycle = atoll(b);
     }
+}
+
+static int on_main_thread(void)
+{
+    return (pid_t)syscall(SYS_gettid) == main_tid;
+}
+
+/* The loop's sleep to its next deadline: one cycle of the main thread. */
+int clock_nanosleep(clockid_t clk, int flags, const struct timespec *req, struct timespec *rem)
+{
+    if (flags == TIMER_ABSTIME && on_main_thread())
+        cycles++;
+    long r = syscall(SYS_clock_nanosleep, clk, flags, req, rem);
+    return r == 0 ? 0 : errno;
 }
 
 __attribute__((destructor)) static void stop(void)
@@ -47,17 +58,17 @@ __attribute__((destructor)) static void stop(void)
         return;
     FILE *f = fopen(out, "w");
     if (f) {
-        fprintf(f, "main_thread_allocations: %lu\n", count);
+        fprintf(f, "main_thread_allocations: %lu\nloop_cycles: %lld\n", count, cycles);
         fclose(f);
     }
 }
 
 static void note(void)
 {
-    if (from_ns < 0 || (pid_t)syscall(SYS_gettid) != main_tid)
+    if (from_cycle < 0 || !on_main_thread())
         return;
-    int64_t t = now_ns() - t0_ns;
-    if (t >= from_ns && t < to_ns)
+    long long c = cycles;
+    if (c >= from_cycle && c < to_cycle)
         count++;
 }
 

@@ -33,9 +33,17 @@ trap cleanup EXIT
 . "$SRC/tests/cli/lib.sh"
 dds_loopback bc-alloc
 
-count() { sed -n 's/^main_thread_allocations: //p' "$1"; }
+# the allocations counted, or "window not reached" when the loop did not run
+# through the whole window of cycles (the count would then prove nothing)
+count() {
+  local c to
+  c="$(sed -n 's/^loop_cycles: //p' "$1")"
+  to="$2"
+  if [ "${c:-0}" -lt "$to" ]; then echo "window not reached (${c:-0} cycles < $to)"; return; fi
+  sed -n 's/^main_thread_allocations: //p' "$1"
+}
 
-# --- 1. CAN log in real time: 16 s of the demo's approach, counted from 10 s to 15 s
+# --- 1. CAN log in real time: 16 s of the demo's approach, counted over loop cycles 100 to 150
 # (start-up derives the train's model from simulated stops: a few seconds,
 # more on a loaded machine, docs/margins.md)
 awk '{ t = substr($1, 2, 17) + 0; if (t >= 1700000100.0 && t < 1700000116.0) print }' \
@@ -44,19 +52,19 @@ sed -e "s|\"demo-scenario.json\"|\"$DEMO/demo-scenario.json\"|" \
     -e "s|\"../trains/|\"$SRC/sim-feeds/trains/|" -e "s|\"../can/|\"$SRC/sim-feeds/can/|" \
     -e "s|\"demo.candump\"|\"$TMP/short.candump\"|" \
     -e "s|\"domain\": 0|\"domain\": $DOMAIN|" "$DEMO/demo.conf" > "$TMP/can.conf"
-BC_ALLOC_FROM_MS=10000 BC_ALLOC_TO_MS=15000 BC_ALLOC_OUT="$TMP/can.count" LD_PRELOAD="$SHIM" \
+BC_ALLOC_FROM_CYCLE=100 BC_ALLOC_TO_CYCLE=150 BC_ALLOC_OUT="$TMP/can.count" LD_PRELOAD="$SHIM" \
   "$D" --config "$TMP/can.conf" --replay "$TMP/short.candump" --record "$TMP/rec1.jsonl" \
   > "$TMP/d1.out" 2> "$TMP/d1.err"
 rc=$?
 cycles="$(grep -c '"topic":"SupervisionLimits"' "$TMP/rec1.jsonl" 2> /dev/null)"
 [ "$rc" -eq 0 ] && [ "${cycles:-0}" -ge 155 ] && ok "daemon replayed 16 s in real time ($cycles cycles, exit 0)" \
   || bad "daemon exit $rc, ${cycles:-0} cycles: $(cat "$TMP/d1.err")"
-n="$(count "$TMP/can.count")"
+n="$(count "$TMP/can.count" 150)"
 [ "$rc" -eq 0 ] && [ "$n" = 0 ] && ok "CAN inputs, DDS out: 0 allocations in the loop over 50 cycles" \
   || bad "CAN inputs: $n allocations in the loop thread (expected 0)"
 
 # --- 2. DDS inputs: the feed publishes a KORAIL run, the daemon runs 100 cycles, counted
-# from 4.5 s to 9 s (as section 3: start-up derives the model, a few seconds)
+# over loop cycles 40 to 85 (cycles, so the length of start-up does not matter)
 sed -e 's|"can": {[^}]*}|"dds": true|' "$TMP/can.conf" > "$TMP/dds.conf"
 "$BC" stop --train "$SRC/sim-feeds/trains/korail-7600-20flat.json" --v0-kmh 80 --brake emergency \
   --trace "$TMP/k.csv" > /dev/null
@@ -64,13 +72,13 @@ sed -e 's|"can": {[^}]*}|"dds": true|' "$TMP/can.conf" > "$TMP/dds.conf"
   > "$TMP/feed.out" 2> "$TMP/feed.err" &
 pids+=($!)
 sleep 0.5
-BC_ALLOC_FROM_MS=4500 BC_ALLOC_TO_MS=9000 BC_ALLOC_OUT="$TMP/dds.count" LD_PRELOAD="$SHIM" \
+BC_ALLOC_FROM_CYCLE=40 BC_ALLOC_TO_CYCLE=85 BC_ALLOC_OUT="$TMP/dds.count" LD_PRELOAD="$SHIM" \
   "$D" --config "$TMP/dds.conf" --cycles 100 --record "$TMP/rec.jsonl" > "$TMP/d2.out" 2> "$TMP/d2.err"
 rc=$?
 [ "$rc" -eq 0 ] && ok "daemon with DDS inputs ran 100 cycles (exit 0)" || bad "daemon exit $rc: $(cat "$TMP/d2.err")"
 accepted="$(grep '"topic":"Health"' "$TMP/rec.jsonl" | tail -n 1 | sed -n 's/.*"speed_position":{"accepted":\([0-9]*\).*/\1/p')"
 [ "${accepted:-0}" -gt 20 ] && ok "DDS odometry accepted ($accepted samples)" || bad "DDS odometry accepted: ${accepted:-none}"
-n="$(count "$TMP/dds.count")"
+n="$(count "$TMP/dds.count" 85)"
 [ "$rc" -eq 0 ] && [ "$n" = 0 ] && ok "DDS inputs and outputs: 0 allocations in the loop over 45 cycles" \
   || bad "DDS inputs: $n allocations in the loop thread (expected 0)"
 
@@ -79,7 +87,7 @@ n="$(count "$TMP/dds.count")"
   > "$TMP/feed3.out" 2> "$TMP/feed3.err" &
 pids+=($!)
 sleep 0.5
-BC_ALLOC_FROM_MS=4000 BC_ALLOC_TO_MS=7500 BC_ALLOC_OUT="$TMP/ma.count" LD_PRELOAD="$SHIM" \
+BC_ALLOC_FROM_CYCLE=40 BC_ALLOC_TO_CYCLE=75 BC_ALLOC_OUT="$TMP/ma.count" LD_PRELOAD="$SHIM" \
   "$D" --config "$TMP/dds.conf" --cycles 80 --record "$TMP/rec3.jsonl" > "$TMP/d3.out" 2> "$TMP/d3.err" &
 d_pid=$!
 pids+=($d_pid)
@@ -91,7 +99,7 @@ rc=$?
 [ "$rc" -eq 0 ] && ok "daemon with the 64 x 64 MA ran 80 cycles (exit 0)" || bad "daemon exit $rc: $(cat "$TMP/d3.err")"
 ma="$(grep '"topic":"Health"' "$TMP/rec3.jsonl" | tail -n 1 | grep -o '"movement_authority":{"accepted":[0-9]*')"
 [ "$ma" = '"movement_authority":{"accepted":1' ] && ok "the 64 x 64 MA was applied" || bad "MA not applied: ${ma:-none}"
-n="$(count "$TMP/ma.count")"
+n="$(count "$TMP/ma.count" 75)"
 [ "$rc" -eq 0 ] && [ "$n" = 0 ] && ok "64 gradients and 64 MRSP elements: 0 allocations in the loop over 35 cycles" \
   || bad "64 x 64 MA: $n allocations in the loop thread (expected 0)"
 finish
