@@ -405,6 +405,187 @@ static void isolated_vehicle_gives_longer_stops_and_curves(void **state)
     free(t);
 }
 
+/* ---- brake units: a failure takes its share of the vehicle's force ------ */
+
+typedef struct unit_count {
+    const bc_train *t;
+    long whole, half, none, other;
+} unit_count;
+
+static int unit_fn(void *user, long i, const bc_train *d)
+{
+    (void)i;
+    unit_count *c = user;
+    for (int k = 0; k < c->t->n_vehicles; k++) {
+        const double g = d->vehicles[k].gain_n_per_bar, g0 = c->t->vehicles[k].gain_n_per_bar;
+        if (g == g0)
+            c->whole++;
+        else if (fabs(g - 0.5 * g0) <= 1e-12 * g0)
+            c->half++;
+        else if (g == 0.0)
+            c->none++;
+        else
+            c->other++;
+    }
+    return 0;
+}
+
+/* KORAIL + 2 with two brake units per vehicle, p = 0.3 per unit (friction
+ * and the gain source off): a vehicle keeps its whole gain with
+ * probability 0.49, half of it with 0.42, none with 0.09 (within 5
+ * standard errors over 4000 trains of 3 vehicles), never another value. */
+static void brake_units_share_the_vehicle_force(void **state)
+{
+    (void)state;
+    const char *sets[] = {"vehicles[*].brake_units=2"};
+    bc_train *t = ref_load_train(KORAIL2, sets, 1);
+    assert_int_equal(bc_vehicle_brake_units(&t->vehicles[2]), 2);
+    bc_mc_params p;
+    params(&p, 21);
+    p.friction = 0;
+    for (int s = 0; s < BC_MC_SOURCES; s++)
+        p.source[s].cv = 0.0;
+    p.brake_failure_p = 0.3;
+    unit_count c = {t, 0, 0, 0, 0};
+    assert_int_equal(bc_mc_draw_trains(t, &p, N_DRAWS, unit_fn, &c), 0);
+    const double n = (double)(c.whole + c.half + c.none);
+    print_message("vehicles: whole %ld, half %ld, none %ld, other %ld\n", c.whole, c.half, c.none,
+                  c.other);
+    assert_int_equal(c.other, 0);
+    assert_near((double)c.whole / n, 0.49, 5.0 * sqrt(0.49 * 0.51 / n));
+    assert_near((double)c.half / n, 0.42, 5.0 * sqrt(0.42 * 0.58 / n));
+    assert_near((double)c.none / n, 0.09, 5.0 * sqrt(0.09 * 0.91 / n));
+    free(t);
+}
+
+/* ---- the derivation stratified on the failures -------------------------- */
+
+static void derive_params(bc_mc_derive_params *dp, double v_max_kmh, int level)
+{
+    bc_mc_derive_params_default(dp);
+    dp->v_max_mps = bc_kmh_to_mps(v_max_kmh);
+    dp->levels = 1u << level;
+    dp->n_importance = 1000;
+}
+
+/* KORAIL + 2, friction and failures p = 1e-3 (P(K >= 1) = 3e-3, far above
+ * 1 - c = 1e-4): the 99.99 % curve derived with the failures, stratified,
+ * holds under the stratified check from 60 and 30 km/h; the curve derived
+ * without them does not hold under the same check, and the stratified one
+ * is longer. */
+static void a_curve_derived_with_failures_holds_them(void **state)
+{
+    (void)state;
+    bc_train *t = ref_load_train(KORAIL2, NULL, 0);
+    bc_mc_params p;
+    params(&p, 5);
+    bc_mc_params_friction_only(&p);
+    p.n_threads = 2;
+    p.brake_failure_p = 1e-3;
+    bc_mc_derive_params dp;
+    derive_params(&dp, 60.0, 3);
+    bc_gamma_physics *g = malloc(sizeof *g), *g0 = malloc(sizeof *g0);
+    bc_mc_derivation *info = malloc(sizeof *info), *info0 = malloc(sizeof *info0);
+    assert_true(g && g0 && info && info0);
+    assert_int_equal(bc_mc_derive_gamma(t, &p, &dp, g, info), 0);
+    assert_true(info->level[3].failure_strata >= 2);
+    bc_mc_params p0 = p;
+    p0.brake_failure_p = 0.0;
+    assert_int_equal(bc_mc_derive_gamma(t, &p0, &dp, g0, info0), 0);
+    assert_int_equal(info0->level[3].failure_strata, 0);
+    const double speeds[] = {60.0, 30.0};
+    for (int i = 0; i < 2; i++) {
+        bc_mc_params pc = p;
+        pc.v0_mps = bc_kmh_to_mps(speeds[i]);
+        pc.n_runs = 2000;
+        pc.seed = 77;
+        bc_mc_check_params cp;
+        bc_mc_check_params_default(&cp);
+        cp.level = 3;
+        bc_mc_check c, c0;
+        assert_int_equal(
+            bc_gamma_step_distance_m(&g->emergency, &g->kdry_rst[3], pc.v0_mps, &cp.curve_m), 0);
+        const double with = cp.curve_m;
+        assert_int_equal(bc_mc_check_curve(t, &pc, &cp, &c), 0);
+        assert_int_equal(
+            bc_gamma_step_distance_m(&g0->emergency, &g0->kdry_rst[3], pc.v0_mps, &cp.curve_m), 0);
+        assert_int_equal(bc_mc_check_curve(t, &pc, &cp, &c0), 0);
+        print_message("%g km/h: derived with failures %.1f m, bound %.3g; without %.1f m, bound "
+                      "%.3g\n",
+                      speeds[i], with, c.exceed_upper, cp.curve_m, c0.exceed_upper);
+        assert_true(with > cp.curve_m);
+        assert_true(c.holds);
+        assert_false(c0.holds);
+    }
+    free(info0);
+    free(info);
+    free(g0);
+    free(g);
+    free(t);
+}
+
+/* ADE 19, p = 1e-4 per unit, 99.99999 %: with its one brake unit the
+ * stratum of one failure (P = 1e-4, no brake at all) leaves no finite
+ * curve: -EDOM naming that stratum; with two units (a failure halves the
+ * force, both failing has P = 1e-8 < 1 - c) the curve is derived, longer
+ * than without failures. */
+static void no_finite_curve_names_the_failed_stratum(void **state)
+{
+    (void)state;
+    bc_train *t = ref_load_train("sim-feeds/trains/ade19.json", NULL, 0);
+    bc_mc_params p;
+    params(&p, 5);
+    p.n_threads = 2;
+    p.brake_failure_p = 1e-4;
+    bc_mc_derive_params dp;
+    derive_params(&dp, 80.0, 6);
+    bc_gamma_physics *g = malloc(sizeof *g);
+    bc_mc_derivation *info = malloc(sizeof *info);
+    assert_true(g && info);
+    assert_int_equal(bc_mc_derive_gamma(t, &p, &dp, g, info), -EDOM);
+    assert_int_equal(info->failed_stratum, 1);
+    char why[400];
+    bc_mc_derive_strerror(-EDOM, t, p.brake_failure_p, info, why, sizeof why);
+    print_message("%s\n", why);
+    assert_non_null(strstr(why, "with 1 of the train's 1 brake units failed"));
+    assert_non_null(strstr(why, "no brake force is left"));
+    t->vehicles[0].brake_units = 2;
+    assert_int_equal(bc_mc_derive_gamma(t, &p, &dp, g, info), 0);
+    assert_int_equal(info->failed_stratum, -1);
+    const double with = info->model_m[6][info->n_speeds - 1];
+    p.brake_failure_p = 0.0;
+    assert_int_equal(bc_mc_derive_gamma(t, &p, &dp, g, info), 0);
+    print_message("80 km/h, 99.99999 %%: two units %.1f m, no failures %.1f m\n", with,
+                  info->model_m[6][info->n_speeds - 1]);
+    assert_true(with > info->model_m[6][info->n_speeds - 1]);
+    free(info);
+    free(g);
+    free(t);
+}
+
+/* The deployed model takes the train file's brake_failure_p. */
+static void the_deployed_model_uses_the_train_failure_p(void **state)
+{
+    (void)state;
+    const char *sets[] = {"brake_failure_p=1e-3"};
+    bc_train *t = ref_load_train(KORAIL2, NULL, 0), *tf = ref_load_train(KORAIL2, sets, 1);
+    assert_true(tf->brake_failure_p == 1e-3);
+    bc_gamma_physics *g = malloc(sizeof *g), *gf = malloc(sizeof *gf);
+    assert_true(g && gf);
+    const double v = bc_kmh_to_mps(40.0);
+    assert_int_equal(bc_mc_deployed_model(t, v, 3, 2, g, NULL), 0);
+    assert_int_equal(bc_mc_deployed_model(tf, v, 3, 2, gf, NULL), 0);
+    double d, df;
+    assert_int_equal(bc_gamma_step_distance_m(&g->emergency, &g->kdry_rst[3], v, &d), 0);
+    assert_int_equal(bc_gamma_step_distance_m(&gf->emergency, &gf->kdry_rst[3], v, &df), 0);
+    print_message("40 km/h, 99.99 %%: %.1f m, with brake_failure_p 1e-3 %.1f m\n", d, df);
+    assert_true(df > 1.2 * d);
+    free(gf);
+    free(g);
+    free(tf);
+    free(t);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -414,6 +595,10 @@ int main(void)
         cmocka_unit_test(failure_strata_agree_with_plain_sampling),
         cmocka_unit_test(a_rare_failure_is_found_at_a_high_level),
         cmocka_unit_test(isolated_vehicle_gives_longer_stops_and_curves),
+        cmocka_unit_test(brake_units_share_the_vehicle_force),
+        cmocka_unit_test(a_curve_derived_with_failures_holds_them),
+        cmocka_unit_test(no_finite_curve_names_the_failed_stratum),
+        cmocka_unit_test(the_deployed_model_uses_the_train_failure_p),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -844,9 +844,43 @@ static void brake_isolated_is_read_and_validated(void **state)
     free(t);
 }
 
+/* brake_units (1..16, default 1, only on a vehicle with a brake) and the
+ * train's brake_failure_p ([0, 0.5], default 0) are read as given, and a
+ * value outside, or brake units on an unbraked vehicle, is rejected with
+ * the field's path. */
+#define UNITS(N) ", 'brake': " BRAKE(CONST_LAW) ", 'brake_units': " N
+static void brake_units_and_failure_p_are_read_and_validated(void **state)
+{
+    (void)state;
+    bc_train *t = parse_ok(TRAIN(", 'brake_failure_p': 1e-4", WAGON(UNITS("4")) ", " WAGON(
+                                     ", 'brake': " BRAKE(CONST_LAW)) ", " WAGON("")),
+                           NULL, 0);
+    assert_int_equal(t->vehicles[0].brake_units, 4);
+    assert_int_equal(t->vehicles[1].brake_units, 1);
+    assert_int_equal(bc_vehicle_brake_units(&t->vehicles[2]), 1);
+    assert_true(t->brake_failure_p == 1e-4);
+    free(t);
+    t = parse_ok(TRAIN("", WAGON(UNITS("16"))), NULL, 0);
+    assert_true(t->brake_failure_p == 0.0);
+    assert_int_equal(t->vehicles[0].brake_units, 16);
+    free(t);
+    expect_error(TRAIN("", WAGON(UNITS("0"))), -ERANGE, "vehicles[0].brake_units", "1");
+    expect_error(TRAIN("", WAGON(UNITS("17"))), -ERANGE, "vehicles[0].brake_units", "16");
+    expect_error(TRAIN("", WAGON(UNITS("1.5"))), -EINVAL, "vehicles[0].brake_units", "integer");
+    expect_error(TRAIN("", WAGON(", 'brake_units': 2")), -EINVAL, "vehicles[0].brake_units",
+                 "vehicle \"w\": brake_units given but the vehicle has no brake");
+    expect_error(TRAIN(", 'brake_failure_p': 0.7", WAGON(UNITS("2"))), -ERANGE, "brake_failure_p",
+                 "0.5");
+    expect_error(TRAIN(", 'brake_failure_p': -1e-9", WAGON(UNITS("2"))), -ERANGE,
+                 "brake_failure_p", "0.5");
+    expect_set_error(TRAIN("", WAGON(UNITS("2"))), "brake_failure_p=nan", -EINVAL,
+                     "brake_failure_p", "");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(brake_units_and_failure_p_are_read_and_validated),
         cmocka_unit_test(ade19_parses_with_si_values),
         cmocka_unit_test(korail_parses_named_laws_gains_and_counts),
         cmocka_unit_test(inline_law_is_shared_by_expanded_vehicles),

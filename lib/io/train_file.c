@@ -714,6 +714,23 @@ static int read_isolated(parser *p, json_t *o, bc_vehicle *v)
     return 0;
 }
 
+/* "brake_units": the brake's independent units (bogies, distributors),
+ * for brake failures (docs/train-file.md). Needs a brake. */
+static int read_units(parser *p, json_t *o, bc_vehicle *v)
+{
+    v->brake_units = 1;
+    if (!json_object_get(o, "brake_units"))
+        return 0;
+    int n = 1;
+    TRY(bc__jget_int(p->c, o, "brake_units", 1, BC_VEHICLE_MAX_BRAKE_UNITS, 0, &n));
+    if (!v->braked && !v->brake_isolated)
+        return bc__jerr_at(p->c, "brake_units", -EINVAL, "a vehicle with a \"brake\" object",
+                           "vehicle \"%.40s\": brake_units given but the vehicle has no brake",
+                           v->name);
+    v->brake_units = n;
+    return 0;
+}
+
 #define VEH_LIMIT_EXPECTED "at most 256 vehicles after count expansion"
 
 /* One entry of `vehicles` (current path vehicles[i]); `before` vehicles
@@ -729,7 +746,8 @@ static int read_vehicle(parser *p, json_t *o, int before, bc_vehicle *v, int *re
                                        "braked_weight_fraction",
                                        "davis",
                                        "brake",
-                                       "brake_isolated"};
+                                       "brake_isolated",
+                                       "brake_units"};
     bc__jctx *c = p->c;
     const char *name = NULL;
     int count = 1, needs_diameter = 0;
@@ -772,7 +790,8 @@ static int read_vehicle(parser *p, json_t *o, int before, bc_vehicle *v, int *re
         bc__jpath_pop(c, mark);
     }
     TRY(rc);
-    return read_isolated(p, o, v);
+    TRY(read_isolated(p, o, v));
+    return read_units(p, o, v);
 }
 
 /* "name" for a single vehicle, "name#k" (k from 1) for the k-th of a count;
@@ -820,7 +839,7 @@ static int read_train(parser *p, json_t *doc)
 {
     static const char *const keys[] = {"format",     "name",         "source",        "brake_pipe",
                                        "resistance", "adhesion",     "friction_laws", "vehicles",
-                                       "effects",    "max_speed_kmh"};
+                                       "effects",    "max_speed_kmh", "brake_failure_p"};
     static const char *const res_keys[] = {"davis"};
     bc__jctx *c = p->c;
     bc_train *t = p->t;
@@ -840,6 +859,8 @@ static int read_train(parser *p, json_t *doc)
     double vmax_kmh = 0.0;
     TRY(num(p, doc, "max_speed_kmh", RANGE_OPEN(0, 500, 1, 0), 0, &vmax_kmh));
     t->max_speed_mps = vmax_kmh / 3.6;
+    t->brake_failure_p = 0.0;
+    TRY(num(p, doc, "brake_failure_p", RANGE(0, 0.5), 0, &t->brake_failure_p));
 
     t->pipe = bc_pipe_default();
     rc = enter(p, doc, "brake_pipe", 0, "an object {\"propagation_mps\", ...}", &o, &mark);

@@ -193,12 +193,12 @@ int bc__mc_cross_entropy(const bc__mc_sampler *s, long pilot_runs, double curve,
     int rc = d && sorted && lw && x ? 0 : -ENOMEM;
     *ret_converged = 0;
     /* Defensive start for the brake failures: the first stage draws each
-     * brake failed with probability at least 1 / (2 n_braked) (half a
-     * failed brake per stop), so that the pilot sees failures however
+     * brake unit failed with probability at least 1 / (2 n_units) (half
+     * a failed unit per stop), so that the pilot sees failures however
      * rare they are; where they do not make long stops, their weights
      * (p / q per failure) bring the update back to about p. */
-    if (tl->active[BC__MC_FAIL] && s->n_braked > 0)
-        tl->m[BC__MC_FAIL] = fmax(tl->m[BC__MC_FAIL], 0.5 / (double)s->n_braked);
+    if (tl->active[BC__MC_FAIL] && s->n_units > 0)
+        tl->m[BC__MC_FAIL] = fmax(tl->m[BC__MC_FAIL], 0.5 / (double)s->n_units);
     for (int j = 0; j < BC_MC_CE_MAX_STAGES && rc == 0 && !*ret_converged; j++) {
         rc = bc__mc_simulate(s, tl, stage_seed(s->p.seed, j), n, d, lw, x);
         if (rc < 0)
@@ -266,15 +266,14 @@ static int check_sample(bc__mc_sampler *s, uint64_t seed0, const bc_mc_check_par
     }
 }
 
-/* P(K = k) for K ~ Binomial(n, p), 0 < p < 1. */
-static double binomial_pmf(int n, int k, double p)
+double bc__mc_binomial_pmf(int n, int k, double p)
 {
     return exp(lgamma(n + 1.0) - lgamma(k + 1.0) - lgamma(n - k + 1.0) + k * log(p) +
                (n - k) * log1p(-p));
 }
 
 /* The check with brake failures, stratified exactly on their number K
- * (Binomial(n_braked, p)): P(stop > curve) = sum_k P(K = k) P(stop >
+ * of failed brake units (Binomial(n_units, p)): P(stop > curve) = sum_k P(K = k) P(stop >
  * curve | K = k). Each stratum with P(K = k) >= BC_MC_FAILURE_STRATUM_MIN
  * (1 - c) is sampled on its own (the failed brakes a uniform k-subset of
  * the braked vehicles, exact given K = k; stream seeds of their own but
@@ -287,7 +286,7 @@ static double binomial_pmf(int n, int k, double p)
 static int check_strata(bc__mc_sampler *s, const bc_mc_params *p, const bc_mc_check_params *cp,
                         double *d, double *lw, bc_mc_check *out)
 {
-    const int nb = s->n_braked;
+    const int nb = s->n_units;
     const double pf = p->brake_failure_p, tail = 1.0 - out->confidence;
     double est = 0.0, var = 0.0, upper = 0.0, rest = 0.0;
     long runs = 0, hits = 0;
@@ -295,7 +294,7 @@ static int check_strata(bc__mc_sampler *s, const bc_mc_params *p, const bc_mc_ch
     bc_mc_check st0;
     memset(&st0, 0, sizeof st0);
     for (int k = 0; k <= nb; k++) {
-        const double pk = binomial_pmf(nb, k, pf);
+        const double pk = bc__mc_binomial_pmf(nb, k, pf);
         if (!(pk >= BC_MC_FAILURE_STRATUM_MIN * tail)) {
             rest += pk;
             continue;
@@ -385,7 +384,7 @@ int bc_mc_check_curve(const bc_train *t, const bc_mc_params *p, const bc_mc_chec
     double *lw = out.method == BC_MC_CHECK_IMPORTANCE ? malloc((size_t)n * sizeof *lw) : NULL;
     if (!d || (out.method == BC_MC_CHECK_IMPORTANCE && !lw))
         rc = -ENOMEM;
-    if (rc == 0 && p->brake_failure_p > 0.0 && smp.n_braked > 0)
+    if (rc == 0 && p->brake_failure_p > 0.0 && smp.n_units > 0)
         rc = check_strata(&smp, p, cp, d, lw, &out);
     else if (rc == 0)
         rc = check_sample(&smp, p->seed, cp, d, lw, &out);
@@ -425,8 +424,11 @@ int bc_mc_check_model(const bc_train *t, const bc_mc_params *p, const bc_mc_chec
             }
         }
     }
-    if (rc == 0)
+    if (rc == 0) {
+        info->failed_stratum = -1;
         rc = bc_mc_deployed_model(t, v_max, cp->level, p->n_threads, g, info);
+        ret->derive_failed_stratum = rc == -EDOM ? info->failed_stratum : -1;
+    }
     if (rc == 0)
         out->derivation = info->level[cp->level];
     if (out)
@@ -450,8 +452,10 @@ int bc_mc_check_model(const bc_train *t, const bc_mc_params *p, const bc_mc_chec
         }
         out->holds &= c->holds;
     }
-    if (rc == 0)
+    if (rc == 0) {
+        out->derive_failed_stratum = -1;
         *ret = *out;
+    }
     free(info);
     free(g);
     free(out);

@@ -3,6 +3,7 @@
  * docs/margins.md). */
 #include <errno.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -213,6 +214,9 @@ typedef struct ctx {
     const bc_train *t;
     bc_mc_params p;
     const bc_mc_derive_params *dp;
+    int fixed_failures; /* -1: failures (if any) Bernoulli; k >= 0: the stratum of k */
+    double target_p;    /* the exceedance the bounds are taken at */
+    uint64_t salt;      /* of the stratum's streams (0: stratum 0, or no failures) */
     int nq;
     double v0[BC_MC_DERIVE_MAX_SPEEDS];
     bc_gamma_draw *draws[BC_MC_DERIVE_MAX_SPEEDS];
@@ -231,7 +235,7 @@ static int simulate(ctx *c, const bc__mc_sampler *smp, const bc__mc_tilt *tilt, 
               .q_lo = q_lo,
               .q_hi = q_hi,
               .tilt = tilt,
-              .seed = attempt_seed(c->dp->seed, level, what, attempt),
+              .seed = attempt_seed(c->dp->seed ^ c->salt, level, what, attempt),
               .d = c->d,
               .lw = tilt ? c->lw : NULL};
     return bc__mc_for_ranges(c->p.n_threads, n, mrange, &j);
@@ -249,7 +253,7 @@ static int bounds(ctx *c, int level, long n, int q_lo, int q_hi, int weighted,
         long hits;
         double ess;
         const double u = upper_bound_quantile(c->d + (q - q_lo), (size_t)nq,
-                                              weighted ? c->lw : NULL, n, lv->target_p, zq,
+                                              weighted ? c->lw : NULL, n, c->target_p, zq,
                                               c->dp->bound_confidence, c->scratch, &hits, &ess);
         info->failed_level = level;
         info->failed_speed = q;
@@ -276,6 +280,7 @@ static int sampler_at(ctx *c, double v0, bc__mc_sampler *smp)
     pp.v0_mps = v0;
     int rc = bc__mc_sampler_init(smp, c->t, &pp, 1);
     smp->etime_infinite = 1;
+    smp->fixed_failures = c->fixed_failures;
     return rc;
 }
 
@@ -304,15 +309,14 @@ static int importance_bounds(ctx *c, int level, bc_mc_derivation *info)
         int rc = sampler_at(c, c->v0[q_hi - 1], &smp);
         if (rc < 0)
             return rc;
-        smp.p.seed = attempt_seed(c->dp->seed, level, 512 + b, attempt);
+        smp.p.seed = attempt_seed(c->dp->seed ^ c->salt, level, 512 + b, attempt);
         bc__mc_tilt tilt;
         bc__mc_tilt_init(&smp, &tilt);
         int stages = 0, conv = 0;
         long pilot = c->dp->pilot_runs;
         for (int k = 0; k < boost; k++)
             pilot *= BC_MC_DERIVE_PILOT_BOOST;
-        rc = bc__mc_cross_entropy(&smp, pilot, 0.0, info->level[level].target_p, &tilt, &stages,
-                                  &conv);
+        rc = bc__mc_cross_entropy(&smp, pilot, 0.0, c->target_p, &tilt, &stages, &conv);
         /* too few effective stops beyond a bound: the band again with twice
          * and four times the trains (new streams) */
         long n = c->dp->n_importance;
@@ -351,6 +355,93 @@ static int importance_bounds(ctx *c, int level, bc_mc_derivation *info)
     return 0;
 }
 
+/* The bounds of an importance level with brake failures, stratified
+ * exactly on their number K ~ Binomial(n_units, p) as the check is
+ * (mc_check.c): P(stop > x) = sum_k P(K = k) P(stop > x | K = k). Strata
+ * with P(K = k) < BC_MC_FAILURE_STRATUM_MIN target_p count as exceeded
+ * (`rest`); the remaining budget target_p - rest is shared equally among
+ * the other strata, stratum k's share as the conditional target t_k =
+ * share / P(K = k); a stratum with t_k >= 1 may exceed wholly (counted as
+ * exceeded, its unused share given to the others); each other stratum is
+ * sampled on its own (the failed units a uniform k-subset; plain with the
+ * Clopper-Pearson bound when t_k >= BC_MC_DERIVE_PLAIN_MIN_P, else by
+ * importance sampling per band as importance_bounds), and the level's
+ * bound is the largest of the strata's bounds at their t_k: at that
+ * distance the sum of P(K = k) times each stratum's one-sided bound plus
+ * the exceeded share is at most target_p. Streams: stratum 0 those of the
+ * level without failures, stratum k > 0 its own. A stratum whose bound is
+ * infinite (every unit failed, or stops without end) fails with -EDOM
+ * (failed_stratum). */
+static int failure_bounds(ctx *c, int level, bc_mc_derivation *info)
+{
+    const int nu = bc__mc_n_units(c->t);
+    bc_mc_derive_level *lv = &info->level[level];
+    const double tp = lv->target_p, pf = c->p.brake_failure_p;
+    double *pk = malloc((size_t)(nu + 1) * sizeof *pk);
+    signed char *state = malloc((size_t)(nu + 1)); /* 0 rest, 1 wholly exceeded, 2 sampled */
+    double acc[BC_MC_DERIVE_MAX_SPEEDS];
+    int rc = pk && state ? 0 : -ENOMEM;
+    double rest = 0.0;
+    for (int k = 0; k <= nu && rc == 0; k++) {
+        pk[k] = bc__mc_binomial_pmf(nu, k, pf);
+        state[k] = pk[k] >= BC_MC_FAILURE_STRATUM_MIN * tp ? 2 : 0;
+        rest += state[k] ? 0.0 : pk[k];
+    }
+    double budget = tp - rest;
+    int m = 0;
+    for (int k = 0; k <= nu && rc == 0; k++)
+        m += state[k] == 2;
+    for (int changed = 1; changed && rc == 0 && m > 0;) {
+        changed = 0;
+        for (int k = 0; k <= nu; k++) {
+            if (state[k] == 2 && budget / m >= pk[k]) {
+                state[k] = 1;
+                budget -= pk[k];
+                m--;
+                changed = 1;
+            }
+        }
+    }
+    if (rc == 0 && !(budget > 0.0))
+        rc = -ERANGE;
+    for (int q = 0; q < c->nq; q++)
+        acc[q] = 0.0;
+    lv->failure_strata = 0;
+    for (int k = 0; k <= nu && rc == 0; k++) {
+        if (state[k] != 2)
+            continue;
+        c->fixed_failures = k;
+        c->target_p = budget / m / pk[k];
+        c->salt = k ? UINT64_C(0x94d049bb133111eb) * (uint64_t)(unsigned)k : 0;
+        info->failed_stratum = k;
+        if (c->target_p >= BC_MC_DERIVE_PLAIN_MIN_P) {
+            bc__mc_sampler smp;
+            rc = sampler_at(c, c->v0[c->nq - 1], &smp);
+            if (rc == 0)
+                rc = simulate(c, &smp, NULL, level, 0, 0, c->dp->n_plain, 0, c->nq);
+            bc__mc_sampler_free(&smp);
+            if (rc == 0)
+                rc = bounds(c, level, c->dp->n_plain, 0, c->nq, 0, info);
+        } else {
+            rc = importance_bounds(c, level, info);
+        }
+        for (int q = 0; q < c->nq && rc == 0; q++)
+            acc[q] = fmax(acc[q], info->bound_m[level][q]);
+        lv->failure_strata++;
+    }
+    if (rc == 0) {
+        memcpy(info->bound_m[level], acc, (size_t)c->nq * sizeof *acc);
+        lv->failure_rest_p = tp - budget;
+        info->failed_stratum = -1;
+    }
+    c->fixed_failures = -1;
+    c->target_p = tp;
+    c->salt = 0;
+    free(state);
+    free(pk);
+    return rc;
+}
+
 static void free_ctx(ctx *c)
 {
     for (int q = 0; q < c->nq; q++)
@@ -364,6 +455,7 @@ static int init_ctx(ctx *c, const bc_train *t, const bc_mc_params *p, const bc_m
 {
     memset(c, 0, sizeof *c);
     c->t = t;
+    c->fixed_failures = -1;
     c->p = *p;
     c->dp = dp;
     c->nq = bc__mc_speeds(dp->v_max_mps, c->v0);
@@ -403,6 +495,8 @@ int bc_mc_derive_gamma(const bc_train *t, const bc_mc_params *p, const bc_mc_der
     p = &pp;
     bc_mc_derivation *info = calloc(1, sizeof *info);
     bc_gamma_physics *g = malloc(sizeof *g);
+    if (info)
+        info->failed_stratum = -1;
     ctx c;
     int rc = info && g ? init_ctx(&c, t, p, dp) : -ENOMEM;
     const unsigned mask = dp->levels ? dp->levels : (1u << BC_GAMMA_LEVELS) - 1u;
@@ -416,16 +510,8 @@ int bc_mc_derive_gamma(const bc_train *t, const bc_mc_params *p, const bc_mc_der
     }
     if (rc == 0 && p->friction && (g->flags & BC_GAMMA_NO_STATISTICS))
         rc = -ENODATA;
-    /* brake failures: the plain levels sample them exactly; the importance
-     * levels would need the check's stratification on the number of failed
-     * brakes (a single proposal misses the tail without failures), which
-     * the derivation does not have yet */
-    for (int l = 0; l < BC_GAMMA_LEVELS && rc == 0 && p->brake_failure_p > 0.0; l++) {
-        const double tp = dp->target_fraction * (l == 0 ? 0.5 : pow(10.0, -(double)l));
-        if (((mask >> l) & 1u) && tp < BC_MC_DERIVE_PLAIN_MIN_P)
-            rc = -ENOTSUP;
-    }
     if (rc == 0) {
+        info->failed_stratum = -1;
         info->n_speeds = c.nq;
         memcpy(info->v0_mps, c.v0, sizeof c.v0);
         for (int l = 0; l < BC_GAMMA_LEVELS; l++) {
@@ -452,13 +538,18 @@ int bc_mc_derive_gamma(const bc_train *t, const bc_mc_params *p, const bc_mc_der
     }
     for (int l = 0; l < BC_GAMMA_LEVELS && rc == 0; l++) {
         const bc_mc_derive_level *lv = &info->level[l];
+        c.target_p = lv->target_p;
         if (lv->derived && lv->method == BC_MC_CHECK_PLAIN)
             rc = bounds(&c, l, dp->n_plain, 0, c.nq, 0, info);
     }
+    /* the importance levels; with brake failures stratified on their number
+     * (the plain levels sample them as they come) */
+    const int strata = p->brake_failure_p > 0.0 && bc__mc_n_units(t) > 0;
     for (int l = 0; l < BC_GAMMA_LEVELS && rc == 0; l++) {
         const bc_mc_derive_level *lv = &info->level[l];
+        c.target_p = lv->target_p;
         if (lv->derived && lv->method == BC_MC_CHECK_IMPORTANCE)
-            rc = importance_bounds(&c, l, info);
+            rc = strata ? failure_bounds(&c, l, info) : importance_bounds(&c, l, info);
     }
     /* the steps, non-increasing in the level; distances */
     for (int l = 0; l < BC_GAMMA_LEVELS && rc == 0; l++) {
@@ -507,9 +598,53 @@ int bc_mc_deployed_model(const bc_train *t, double v_max_mps, int level, int n_t
     bc_mc_params p;
     bc_mc_params_default(&p);
     p.n_threads = n_threads;
+    p.brake_failure_p = t ? t->brake_failure_p : 0.0; /* the train data's */
     bc_mc_derive_params dp;
     bc_mc_derive_params_default(&dp);
     dp.v_max_mps = v_max_mps;
     dp.levels = 1u << level;
     return bc_mc_derive_gamma(t, &p, &dp, ret_model, ret_info);
+}
+
+const char *bc_mc_derive_strerror(int rc, const bc_train *t, double pf, const bc_mc_derivation *info,
+                                  char *buf, size_t n)
+{
+    const int k = info && rc == -EDOM ? info->failed_stratum : -1;
+    if (k >= 0 && t) {
+        const int nu = bc__mc_n_units(t);
+        snprintf(buf, n,
+                 "with %d of the train's %d brake units failed (each with probability %g per "
+                 "demand: %.3g for this stratum) the stops have no finite bound at the level "
+                 "(%s): no finite curve can hold it; give the vehicles their independent "
+                 "brake_units (docs/train-file.md), a lower brake_failure_p or a lower level",
+                 k, nu, pf, nu > 0 && pf > 0.0 ? bc__mc_binomial_pmf(nu, k, pf) : 0.0,
+                 k == nu ? "no brake force is left" : "stops without end within 600 s");
+        return buf;
+    }
+    const char *why;
+    switch (rc) {
+    case -EDOM:
+        why = "at mean friction the brake force of a vehicle reaches its dry-rail adhesion "
+              "limit, or a deceleration is not positive (the model needs friction-limited "
+              "braking)";
+        break;
+    case -EINVAL:
+        why = "no braked vehicle, or a vehicle without a usable friction law";
+        break;
+    case -ENOMEM:
+        why = "out of memory";
+        break;
+    case -ENODATA:
+        why = "no friction law has statistics (intervals or a \"cv\"): no friction margin "
+              "could be stated (docs/train-file.md)";
+        break;
+    case -ERANGE:
+        why = "too few simulated stops beyond the level to bound it";
+        break;
+    default:
+        why = strerror(rc < 0 ? -rc : rc);
+        break;
+    }
+    snprintf(buf, n, "%s", why);
+    return buf;
 }

@@ -30,8 +30,9 @@ enum {
 
 /* A proposal: m[BC__MC_CHI2] multiplies the chi-square (a gamma variate of
  * shape dof / 2 and scale 2 becomes one of scale 2 m), m[BC__MC_FAIL] is
- * the failure probability of every braked vehicle's brake (nominal:
- * brake_failure_p; its slot value x is the share of failed brakes), the
+ * the failure probability of every brake unit of the braked vehicles
+ * (nominal: brake_failure_p; its slot value x is the share of failed
+ * units), the
  * other m[] are mean shifts of unit normals. Only active slots are moved. */
 typedef struct bc__mc_tilt {
     unsigned char active[BC__MC_NVAR];
@@ -49,21 +50,31 @@ typedef struct bc__mc_sampler {
     int etime_infinite; /* a stop without end within t_max: distance INFINITY */
     double dof;         /* of the friction chi-square; INFINITY: none */
     int n_braked;
+    int n_units;        /* brake units of the braked vehicles (bc_vehicle_brake_units) */
     int line_common;    /* draw the laws' common line normal (friction, >= 2 laws, r > 0) */
     int vehicle_gains;  /* gains set per stop (gain source or failures) */
-    int fixed_failures; /* -1: failures Bernoulli(brake_failure_p); k >= 0: exactly k
-                           failed brakes, a uniform k-subset (a stratum of the check) */
+    int fixed_failures; /* -1: failures Bernoulli(brake_failure_p) per brake unit; k >= 0:
+                           exactly k failed units, a uniform k-subset (a stratum of the
+                           check or of the derivation) */
 } bc__mc_sampler;
 
 /* What a stop drew besides the train written to work, to apply friction
  * at another speed (bc__mc_apply_friction): the friction variates (line
  * normals with their common part) and each vehicle's gain multiplier
- * (gain factor, 0 for a failed brake). */
+ * (gain factor, less 1 / brake_units of it per failed unit; 0 when every
+ * unit failed). */
 typedef struct bc__mc_stopvars {
     bc_gamma_variates fv;
     double gain[BC_TRAIN_MAX_VEHICLES];
+    double gain0[BC_TRAIN_MAX_VEHICLES]; /* the gain factor before failures */
     int failed;
 } bc__mc_stopvars;
+
+/* The brake units of t's braked vehicles (bc_vehicle_brake_units). */
+int bc__mc_n_units(const bc_train *t);
+
+/* P(K = k) for K ~ Binomial(n, p), 0 < p < 1. */
+double bc__mc_binomial_pmf(int n, int k, double p);
 
 /* 0 when p's fields are in range (montecarlo.h), else -EINVAL. */
 int bc__mc_params_check(const bc_mc_params *p);

@@ -34,6 +34,14 @@ static int acts_on(const bc_train *t, int k, int v)
     return k == BC_MC_MASS || t->vehicles[v].braked;
 }
 
+int bc__mc_n_units(const bc_train *t)
+{
+    int n = 0;
+    for (int v = 0; v < t->n_vehicles; v++)
+        n += t->vehicles[v].braked ? bc_vehicle_brake_units(&t->vehicles[v]) : 0;
+    return n;
+}
+
 int bc__mc_sampler_init(bc__mc_sampler *s, const bc_train *t, const bc_mc_params *p,
                         int no_resistance)
 {
@@ -42,8 +50,10 @@ int bc__mc_sampler_init(bc__mc_sampler *s, const bc_train *t, const bc_mc_params
     s->p = *p;
     s->no_resistance = no_resistance;
     s->dof = INFINITY;
-    for (int k = 0; k < t->n_vehicles; k++)
+    for (int k = 0; k < t->n_vehicles; k++) {
         s->n_braked += t->vehicles[k].braked != 0;
+    }
+    s->n_units = bc__mc_n_units(t);
     int rc = 0;
     if (p->friction) {
         bc_gamma_physics_params gp;
@@ -100,7 +110,7 @@ void bc__mc_tilt_init(const bc__mc_sampler *s, bc__mc_tilt *ret)
         ret->active[BC__MC_SV + k] = on && per_vehicle(p, k);
     }
     ret->m[BC__MC_FAIL] = p->brake_failure_p;
-    ret->active[BC__MC_FAIL] = p->brake_failure_p > 0.0 && s->n_braked > 0 && s->fixed_failures < 0;
+    ret->active[BC__MC_FAIL] = p->brake_failure_p > 0.0 && s->n_units > 0 && s->fixed_failures < 0;
 }
 
 /* z + m, the log likelihood ratio of the shift added to *lw:
@@ -145,6 +155,16 @@ static void apply_cylinder(const bc_cylinder *c0, double fd, double fb, double f
         c->ramp_bar_per_s = c0->ramp_bar_per_s * fp / fb;
         break;
     }
+}
+
+/* One failed brake unit of vehicle v: its gain multiplier loses the
+ * unit's share of the force (1 / brake_units of the multiplier drawn). */
+static void fail_unit(const bc_train *t, int v, bc__mc_stopvars *sv)
+{
+    const int u = bc_vehicle_brake_units(&t->vehicles[v]);
+    sv->gain[v] = u > 1 ? sv->gain[v] - sv->gain0[v] / u : 0.0;
+    if (sv->gain[v] < 1e-12 * sv->gain0[v])
+        sv->gain[v] = 0.0;
 }
 
 /* Draw the non-friction sources from r (after the friction's draws), each
@@ -196,7 +216,7 @@ static void draw_sources(const bc__mc_sampler *s, const bc__mc_tilt *tl, bc_rng 
         apply_cylinder(&v0->cylinder[mode], FAC(BC_MC_DELAY, v), FAC(BC_MC_BUILDUP, v),
                        FAC(BC_MC_PRESSURE, v), &w->cylinder[mode]);
         w->braked_weight_fraction = v0->braked_weight_fraction * FAC(BC_MC_ADHESION, v);
-        sv->gain[v] = FAC(BC_MC_GAIN, v);
+        sv->gain[v] = sv->gain0[v] = FAC(BC_MC_GAIN, v);
     }
     if (p->source[BC_MC_MASS].cv > 0.0) {
         /* the load changes, the rotating masses do not: M (1 + beta) ->
@@ -219,40 +239,44 @@ static void draw_sources(const bc__mc_sampler *s, const bc__mc_tilt *tl, bc_rng 
     sv->failed = 0;
     const double pf = p->brake_failure_p;
     if (pf > 0.0 && s->fixed_failures >= 0) {
-        /* exactly k failed brakes: a uniform k-subset of the braked
-         * vehicles (partial Fisher-Yates, one uniform per failed brake) */
-        int idx[BC_TRAIN_MAX_VEHICLES], nb = 0;
+        /* exactly k failed brake units: a uniform k-subset of the braked
+         * vehicles' units (partial Fisher-Yates, one uniform per failed
+         * unit) */
+        short idx[BC_TRAIN_MAX_VEHICLES * BC_VEHICLE_MAX_BRAKE_UNITS];
+        int nu = 0;
         for (int v = 0; v < t->n_vehicles; v++)
-            if (t->vehicles[v].braked)
-                idx[nb++] = v;
-        const int k = s->fixed_failures < nb ? s->fixed_failures : nb;
+            for (int u = 0; t->vehicles[v].braked && u < bc_vehicle_brake_units(&t->vehicles[v]);
+                 u++)
+                idx[nu++] = (short)v;
+        const int k = s->fixed_failures < nu ? s->fixed_failures : nu;
         for (int j = 0; j < k; j++) {
-            int r_j = j + (int)(bc_rng_uniform(r) * (double)(nb - j));
-            r_j = r_j < nb ? r_j : nb - 1;
-            const int tmp = idx[j];
+            int r_j = j + (int)(bc_rng_uniform(r) * (double)(nu - j));
+            r_j = r_j < nu ? r_j : nu - 1;
+            const short tmp = idx[j];
             idx[j] = idx[r_j];
             idx[r_j] = tmp;
-            sv->gain[idx[j]] = 0.0;
+            fail_unit(t, idx[j], sv);
         }
         sv->failed = k;
-        x[BC__MC_FAIL] = nb > 0 ? (double)k / nb : 0.0;
+        x[BC__MC_FAIL] = nu > 0 ? (double)k / nu : 0.0;
     } else if (pf > 0.0) {
-        /* Bernoulli(pf) per braked vehicle, drawn as Bernoulli(q) under the
+        /* Bernoulli(pf) per braked unit, drawn as Bernoulli(q) under the
          * proposal: p / q at a failure, (1 - p) / (1 - q) otherwise */
         const double q = tl && tl->active[BC__MC_FAIL] ? tl->m[BC__MC_FAIL] : pf;
         const double lw_fail = q != pf ? log(pf / q) : 0.0;
         const double lw_ok = q != pf ? log1p(-pf) - log1p(-q) : 0.0;
         for (int v = 0; v < t->n_vehicles; v++) {
-            if (!t->vehicles[v].braked)
-                continue;
-            const int failed = bc_rng_uniform(r) < q;
-            *lw += failed ? lw_fail : lw_ok;
-            if (failed) {
-                sv->gain[v] = 0.0;
-                sv->failed++;
+            for (int u = 0; t->vehicles[v].braked && u < bc_vehicle_brake_units(&t->vehicles[v]);
+                 u++) {
+                const int failed = bc_rng_uniform(r) < q;
+                *lw += failed ? lw_fail : lw_ok;
+                if (failed) {
+                    fail_unit(t, v, sv);
+                    sv->failed++;
+                }
             }
         }
-        x[BC__MC_FAIL] = s->n_braked > 0 ? (double)sv->failed / s->n_braked : 0.0;
+        x[BC__MC_FAIL] = s->n_units > 0 ? (double)sv->failed / s->n_units : 0.0;
     }
 }
 
@@ -383,7 +407,7 @@ static void stop_record(const bc__mc_sampler *s, uint64_t seed, long i, const do
         }
         out->factor[k] = cv > 0.0 ? lognormal_factor(cv, e) : 1.0;
     }
-    out->failed_brakes = (int)lround(x[BC__MC_FAIL] * s->n_braked);
+    out->failed_brakes = (int)lround(x[BC__MC_FAIL] * s->n_units);
 }
 
 int bc__mc_worker_init(const bc__mc_sampler *s, bc_train **ret_work, bc_stop_plan **ret_plan)

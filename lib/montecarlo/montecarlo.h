@@ -119,9 +119,10 @@ typedef struct bc_mc_params {
     double dt_s;        /* 1e-4 .. 0.1 */
     int friction;       /* 1: draw the shoe friction (default), 0: mean friction */
     bc_mc_source source[BC_MC_SOURCES];
-    /* Each braked vehicle's brake is inoperative on this demand (no shoe
-     * force in the stop) with probability brake_failure_p, independently
-     * (0 .. BC_MC_MAX_BRAKE_FAILURE_P; 0: not drawn). Under importance
+    /* Each brake unit of a braked vehicle (one, or the vehicle's
+     * brake_units, each 1 / brake_units of its force) is inoperative on
+     * this demand with probability brake_failure_p, independently (0 ..
+     * BC_MC_MAX_BRAKE_FAILURE_P; 0: not drawn). Under importance
      * sampling the failure probability is tilted to a proposal q with the
      * exact likelihood ratios p / q and (1 - p) / (1 - q). */
     double brake_failure_p;
@@ -178,7 +179,8 @@ typedef struct bc_mc_stop {
      * normal is the mean over the braked vehicles: f = exp(s e - s^2 / 2),
      * e = sqrt(rho) c + sqrt(1 - rho) mean(e_k); 1 when not sampled. */
     double factor[BC_MC_SOURCES];
-    int failed_brakes; /* braked vehicles whose brake failed in the stop */
+    int failed_brakes; /* brake units failed in the stop (one per braked vehicle
+                          unless its brake_units says more) */
 } bc_mc_stop;
 
 /* bc_mc_run, and ret_stops (if not NULL, n_runs entries) receives every
@@ -354,6 +356,11 @@ typedef struct bc_mc_derive_level {
     double min_ess;            /* over the speeds: their effective number */
     int ce_stages;             /* most cross-entropy stages of a band */
     int binding_speed;         /* index of the speed with the least margin model - U */
+    int failure_strata;        /* importance level with brake failures: strata of K failed
+                                  units sampled (0: not stratified) */
+    double failure_rest_p;     /* their share counted as exceeded: strata below
+                                  BC_MC_FAILURE_STRATUM_MIN target_p, and those allowed
+                                  to exceed wholly */
 } bc_mc_derive_level;
 
 typedef struct bc_mc_derivation {
@@ -366,6 +373,7 @@ typedef struct bc_mc_derivation {
     /* -ERANGE / -EDOM: the level and speed index whose bound failed, its
      * stops beyond and their effective number (-1 on success) */
     int failed_level, failed_speed;
+    int failed_stratum; /* with brake failures: the K of the failing stratum (-1: none) */
     long failed_hits;
     double failed_ess;
 } bc_mc_derivation;
@@ -377,10 +385,10 @@ typedef struct bc_mc_derivation {
  * NULL) the speeds, bounds and diagnostics (also written on -ERANGE and
  * -EDOM: failed_*). Deterministic for any thread
  * count. Returns 0, -EINVAL, -ENOTSUP, -ENOMEM, -EAGAIN,
- * bc_gamma_physics_derive's or a stop's error, -ENOTSUP also for brake
- * failures (brake_failure_p > 0) at a level derived by importance sampling
- * (not stratified yet; the plain levels sample them), -EDOM (a bound is infinite:
- * stops without end within 600 s beyond the level), -ERANGE (too few
+ * bc_gamma_physics_derive's or a stop's error, -EDOM (a bound is
+ * infinite: stops without end within 600 s beyond the level, e.g. a
+ * stratum of brake failures that leaves no brake force, failed_stratum),
+ * -ERANGE (too few
  * stops beyond a bound; more trains needed). Cost: for each level about
  * log2(v_max / 10 km/h) + 1 bands of n_importance + stages pilot_runs
  * trains, each simulated from the band's speeds. */
@@ -397,6 +405,13 @@ int bc_mc_derive_gamma(const bc_train *t, const bc_mc_params *p, const bc_mc_der
 int bc_mc_deployed_model(const bc_train *t, double v_max_mps, int level, int n_threads,
                          bc_gamma_physics *ret_model, bc_mc_derivation *ret_info);
 
+/* A sentence naming why bc_mc_derive_gamma (or bc_mc_deployed_model) of
+ * train t with brake failure probability pf failed with rc; info (may be
+ * NULL) its diagnostics (failed_stratum: the stratum of failed brake
+ * units behind -EDOM). Written into buf (n bytes), returned. */
+const char *bc_mc_derive_strerror(int rc, const bc_train *t, double pf, const bc_mc_derivation *info,
+                                  char *buf, size_t n);
+
 /* The check of the deployed model over the train's speed range: the model
  * of bc_mc_deployed_model for v_max = cp->curve_v_max_mps (0: the train's
  * max_speed_mps) at cp->level, checked by bc_mc_check_curve (p's sources,
@@ -411,6 +426,9 @@ typedef struct bc_mc_check_sweep {
     int worst;                     /* the speed whose bound is the largest share of 1 - c */
     int holds;                     /* the check holds at every speed */
     bc_mc_derive_level derivation; /* of the level checked */
+    int derive_failed_stratum;     /* -EDOM of the derivation with brake failures: the
+                                      number of failed units whose stops have no bound
+                                      (-1: another cause); written on -EDOM too */
 } bc_mc_check_sweep;
 
 /* Returns 0, -EINVAL (no v_max, a speed outside (0, v_max], more than

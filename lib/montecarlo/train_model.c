@@ -15,27 +15,6 @@
  * grid (docs/scenario.md 8): they were computed once from km/h. */
 #define KMH_ROUND 1e9
 
-static const char *derive_reason(int rc)
-{
-    switch (rc) {
-    case -EDOM:
-        return "at mean friction the brake force of a vehicle reaches its dry-rail adhesion "
-               "limit, or a deceleration is not positive (the model needs friction-limited "
-               "braking)";
-    case -EINVAL:
-        return "no braked vehicle, or a vehicle without a usable friction law";
-    case -ENOMEM:
-        return "out of memory";
-    case -ENODATA:
-        return "no friction law has statistics (intervals or a \"cv\"): no friction margin "
-               "could be stated (docs/train-file.md)";
-    case -ERANGE:
-        return "too few simulated stops beyond the level to bound it";
-    default:
-        return strerror(rc < 0 ? -rc : rc);
-    }
-}
-
 int bc_gamma_train_model_replace(const bc_train *t, double level_pct,
                                  const bc_gamma_train_model_names *names, bc_etcs_train *tr,
                                  bc_gamma_train_model *ret, char *err, size_t errlen)
@@ -86,6 +65,9 @@ int bc_gamma_train_model_replace(const bc_train *t, double level_pct,
              : -ENOMEM;
     if (rc == 0)
         g->derivation = info->level[level];
+    char why[400] = "";
+    if (rc < 0)
+        bc_mc_derive_strerror(rc, t, t->brake_failure_p, info, why, sizeof why);
     free(info);
     if (rc == 0) {
         g->params = p;
@@ -93,10 +75,12 @@ int bc_gamma_train_model_replace(const bc_train *t, double level_pct,
         g->position = tr->kind == BC_TRAIN_LAMBDA ? tr->lambda.position : tr->gamma.position;
         g->length_m = t->length_m;
         rc = bc_gamma_physics_apply(&g->model, level, t->length_m, tr);
+        if (rc < 0)
+            bc_mc_derive_strerror(rc, t, t->brake_failure_p, NULL, why, sizeof why);
     }
     if (rc < 0) {
         snprintf(err, errlen, "%s: no gamma braking model up to %g km/h: %s", names->train,
-                 v_max_kmh, derive_reason(rc));
+                 v_max_kmh, why);
         return rc;
     }
     return 0;

@@ -15,6 +15,7 @@
 #define BC_TRAIN_MAX_VEHICLES 256
 #define BC_TRAIN_MAX_FRICTION_LAWS 16
 #define BC_NAME_MAX 64
+#define BC_VEHICLE_MAX_BRAKE_UNITS 16
 
 typedef struct bc_vehicle {
     char name[BC_NAME_MAX];
@@ -29,6 +30,9 @@ typedef struct bc_vehicle {
     int brake_isolated;    /* 1: the vehicle has a brake, isolated (cut out): the train
                               file reader sets braked 0, so it gives no brake force;
                               its brake data are kept */
+    int brake_units;       /* independent brake units (bogies, distributors) sharing the
+                              vehicle's brake force equally, for brake failures; 0 or 1:
+                              one (bc_vehicle_brake_units) */
     double gain_n_per_bar; /* shoe normal force per bar above approach:
                               n_cyl S_cyl 1e5 rigging eta, or the lumped k_p */
     double approach_bar;   /* p0: pressure that only moves the shoes */
@@ -52,11 +56,20 @@ typedef struct bc_train {
     double adhesion_mu0;  /* <= 0: the model's own */
     bc_effects effects;   /* model terms of diagnosed effects; all 0: none */
     double max_speed_mps; /* the train's maximum speed (train file); 0: not given */
+    double brake_failure_p; /* per-demand probability that a brake unit is inoperative
+                               (train file); 0: none assumed */
     /* derived by bc_train_finish */
     double mass_kg;
     double equivalent_mass_kg;
     double length_m;
 } bc_train;
+
+/* The vehicle's brake units, 1 to BC_VEHICLE_MAX_BRAKE_UNITS (brake_units
+ * 0 counts as 1). */
+static inline int bc_vehicle_brake_units(const bc_vehicle *v)
+{
+    return v->brake_units > 1 ? v->brake_units : 1;
+}
 
 /* Compute the derived fields (positions, masses, length). Returns 0 or
  * -EINVAL if the train has no vehicle or a non-positive mass. */

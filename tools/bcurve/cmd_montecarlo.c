@@ -187,8 +187,9 @@ static const bc_opt opts[] = {
      "wagons')\n(default 0: independent regressions)"},
     {"--brake-failure-p", NULL, BC_OPT_NUM, F(brake_failure_p), 0, 0.0, BC_MC_MAX_BRAKE_FAILURE_P,
      0, NULL, "P",
-     "probability 0..0.5 that a braked vehicle's brake is\ninoperative on the demand (no force; "
-     "independent per\nvehicle; default 0: not sampled)"},
+     "probability 0..0.5 that a brake unit is inoperative\non the demand (independent per unit; a "
+     "vehicle's\nbrake_units share its force; default: the train\nfile's brake_failure_p, 0 "
+     "if absent: not sampled)"},
     {"--sources", NULL, BC_OPT_FN, 0, 0, 0, 0, 0, opt_sources, "LIST",
      "quantities to sample, comma-separated from friction,\ndelay, buildup, pressure, adhesion, "
      "pipe, mass,\ngain, failure (with --brake-failure-p); 'all'\n(default) or 'none'"},
@@ -295,7 +296,8 @@ static const bc_cmd_spec spec = {
     "and its cylinder dead time, build-up time and pressure, its adhesion limit,\n"
     "mass and brake gain and the brake pipe's propagation time drawn around the\n"
     "train file's values (lognormal factors of mean 1), and, with\n"
-    "--brake-failure-p, each brake inoperative with that probability\n"
+    "brake failures (--brake-failure-p or the train file's brake_failure_p),\n"
+    "each brake unit inoperative with that probability\n"
     "(docs/montecarlo.md), and report the\n"
     "distribution of the stopping distance:\n"
     "mean, standard deviation (with the mean's standard error), minimum, maximum,\n"
@@ -332,7 +334,7 @@ static void args_default(mc_args *a)
     a->method = cdef.method;
     a->pilot_runs = cdef.pilot_runs;
     a->mask = (1u << (BC_MC_SOURCES + 2)) - 1u;
-    a->brake_failure_p = defaults.brake_failure_p;
+    a->brake_failure_p = -1.0; /* the train file's (brake_failure_p, default 0) */
     a->line_correlation = defaults.line_correlation;
 }
 
@@ -606,6 +608,8 @@ int bc_cmd_montecarlo(int argc, char **argv)
         bc_args_error(CMD, "%s", err);
         goto out;
     }
+    if (a.brake_failure_p < 0.0) /* not given: the train data's */
+        a.brake_failure_p = (a.mask >> (BC_MC_SOURCES + 1)) & 1u ? t->brake_failure_p : 0.0;
     bc_progress prog;
     bc_progress_init(&prog, CMD, "stops", a.quiet, 0);
     bc_mc_params p;
@@ -652,17 +656,17 @@ int bc_cmd_montecarlo(int argc, char **argv)
         bc_mc_params pc = p; /* the check reports no progress */
         pc.progress = NULL;
         rc = bc_mc_check_model(t, &pc, &cp, v0, a.n_check_speeds, c);
-        const char *why = NULL;
-        if (rc == -EDOM)
-            why = "no gamma model can be derived from the friction (-EDOM: adhesion reached at "
-                  "mean friction or no deceleration)";
-        else if (rc == -ENODATA)
-            why = "no friction statistics (no law with intervals or a \"cv\"): the derived "
-                  "curve would state no friction margin; give the law a spread "
-                  "(docs/train-file.md)";
-        else if (rc == -ERANGE)
-            why = "the derivation has too few simulated stops beyond a level";
-        if (why) {
+        if (rc == -EDOM || rc == -ENODATA || rc == -ERANGE) {
+            char why[400];
+            if (rc == -ENODATA)
+                snprintf(why, sizeof why,
+                         "no friction statistics (no law with intervals or a \"cv\"): the "
+                         "derived curve would state no friction margin; give the law a spread "
+                         "(docs/train-file.md)");
+            else
+                bc_mc_derive_strerror(rc, t, t->brake_failure_p,
+                                      &(bc_mc_derivation){.failed_stratum = c->derive_failed_stratum},
+                                      why, sizeof why);
             bc_progress_end(&prog);
             bc_args_error(CMD, "%s: %s", a.train_path, why);
             goto out;
