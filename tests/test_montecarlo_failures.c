@@ -1,10 +1,13 @@
 /* The Monte Carlo sources of issue 12 item 4 (lib/montecarlo/montecarlo.h,
  * docs/montecarlo.md "Sources besides friction"): per-demand brake
- * failures (Bernoulli per braked vehicle, importance sampling with exact
- * likelihood ratios), the correlation of the friction laws' line errors,
- * the mass and gain sources switched on and off, and the isolated vehicle
- * of the train file (brake_isolated) in the nominal stop and the derived
- * curve. Trains: sim-feeds/trains/korail-7600-{2,20}flat.json. */
+ * failures (Bernoulli per brake unit, importance sampling with exact
+ * likelihood ratios, a vehicle's brake_units sharing its force), the
+ * correlation of the friction laws' line errors, the mass and gain sources
+ * switched on and off, the isolated vehicle of the train file
+ * (brake_isolated) in the nominal stop and the derived curve, and the
+ * failures in the derivation (stratified per failure class as the check,
+ * docs/margins.md "Brake failures in the derivation"; the train file's
+ * brake_failure_p in the deployed model). Trains: sim-feeds/trains/korail-7600-{2,20}flat.json. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -18,6 +21,7 @@
 #include <string.h>
 
 #include "gamma/gamma_physics.h"
+#include "montecarlo/mc_internal.h" /* the failure classes and strata (library-internal) */
 #include "montecarlo/montecarlo.h"
 #include "ref_util.h"
 
@@ -267,10 +271,12 @@ static void line_errors_have_the_stated_correlation(void **state)
  * running resistance (as the check): the curve at the 99 % quantile of a
  * plain run (most of its tail is a failed brake). Plain Bernoulli sampling
  * (bc_mc_run, 20000 stops: every brake fails or not on its own) against
- * the check stratified on the number of failed brakes with importance
- * sampling in each stratum (4000 stops per stratum): they agree within 4
- * combined standard errors; strata of P(K = k) >= 1e-3 (1 - c) sampled
- * (here k = 0, 1, 2; P(K = 3) = 8e-6 is counted as exceeded). */
+ * the check stratified on the numbers of failed brakes per failure class
+ * (the locomotive; the two wagons) with importance sampling in each
+ * stratum (4000 stops per stratum): they agree within 4 combined standard
+ * errors; strata of probability >= 1e-3 (1 - c) sampled (here (0, 0),
+ * (0, 1), (0, 2), (1, 0), (1, 1); (1, 2), P = 0.02 x 0.02^2 = 8e-6, is
+ * counted as exceeded). */
 static void failure_strata_agree_with_plain_sampling(void **state)
 {
     (void)state;
@@ -312,7 +318,7 @@ static void failure_strata_agree_with_plain_sampling(void **state)
     const double se = sqrt(pp_se * pp_se + is.exceed_se * is.exceed_se);
     print_message("curve %.1f m: plain %.5f +- %.5f, strata %d: %.5f +- %.5f (rest %.2g)\n", curve,
                   pp, pp_se, is.failure_strata, is.exceed_p, is.exceed_se, is.failure_rest_p);
-    assert_int_equal(is.failure_strata, 3);
+    assert_int_equal(is.failure_strata, 5);
     assert_near(is.failure_rest_p, 8e-6, 1e-9);
     assert_false(is.degenerate);
     assert_near(is.exceed_p, pp, 4.0 * se);
@@ -468,8 +474,8 @@ static void derive_params(bc_mc_derive_params *dp, double v_max_kmh, int level)
     dp->n_importance = 1000;
 }
 
-/* KORAIL + 2, friction and failures p = 1e-3 (P(K >= 1) = 3e-3, far above
- * 1 - c = 1e-4): the 99.99 % curve derived with the failures, stratified,
+/* KORAIL + 2, friction and failures p = 1e-3 (P(K >= 1) = 3e-3, above
+ * 1 - c = 1e-3): the 99.9 % curve derived with the failures, stratified,
  * holds under the stratified check from 60 and 30 km/h; the curve derived
  * without them does not hold under the same check, and the stratified one
  * is longer. */
@@ -524,7 +530,7 @@ static void a_curve_derived_with_failures_holds_them(void **state)
     free(t);
 }
 
-/* ADE 19, p = 1e-4 per unit, 99.99999 %: with its one brake unit the
+/* ADE 19, p = 1e-4 per unit, 99.9999 %: with its one brake unit the
  * stratum of one failure (P = 1e-4, no brake at all) leaves no finite
  * curve: -EDOM naming that stratum; with two units (a failure halves the
  * force, both failing has P = 1e-8 < 1 - c) the curve is derived, longer
@@ -555,7 +561,7 @@ static void no_finite_curve_names_the_failed_stratum(void **state)
     const double with = info->model_m[6][info->n_speeds - 1];
     p.brake_failure_p = 0.0;
     assert_int_equal(bc_mc_derive_gamma(t, &p, &dp, g, info), 0);
-    print_message("80 km/h, 99.99999 %%: two units %.1f m, no failures %.1f m\n", with,
+    print_message("80 km/h, 99.9999 %%: two units %.1f m, no failures %.1f m\n", with,
                   info->model_m[6][info->n_speeds - 1]);
     assert_true(with > info->model_m[6][info->n_speeds - 1]);
     free(info);
@@ -578,11 +584,56 @@ static void the_deployed_model_uses_the_train_failure_p(void **state)
     double d, df;
     assert_int_equal(bc_gamma_step_distance_m(&g->emergency, &g->kdry_rst[3], v, &d), 0);
     assert_int_equal(bc_gamma_step_distance_m(&gf->emergency, &gf->kdry_rst[3], v, &df), 0);
-    print_message("40 km/h, 99.99 %%: %.1f m, with brake_failure_p 1e-3 %.1f m\n", d, df);
+    print_message("40 km/h, 99.9 %%: %.1f m, with brake_failure_p 1e-3 %.1f m\n", d, df);
     assert_true(df > 1.2 * d);
     free(gf);
     free(g);
     free(tf);
+    free(t);
+}
+
+/* ---- failure classes and strata ------------------------------------------ */
+
+/* KORAIL + 20: two failure classes (the locomotive, 1 unit; the 20 wagons);
+ * with two units per wagon 41 units. The strata of p = 1e-4 above 1e-12
+ * start with the failure-free one, each is at least 1e-12, their
+ * probabilities and the pruned rest sum to 1 (1e-12), and the stratum of
+ * one failed wagon unit has 40 x 1e-4 x (1 - 1e-4)^40. Nine kinds of
+ * vehicle: the ninth joins the eighth class. */
+static void failure_strata_are_exact(void **state)
+{
+    (void)state;
+    const char *sets[] = {"vehicles[1].brake_units=2"};
+    bc_train *t = ref_load_train(KORAIL20, sets, 1);
+    bc__mc_classes cl;
+    bc__mc_classes_of(t, &cl);
+    assert_int_equal(cl.n, 2);
+    assert_int_equal(cl.units[0], 1);
+    assert_int_equal(cl.units[1], 40);
+    assert_int_equal(bc__mc_n_units(t), 41);
+    bc__mc_stratum *st = NULL;
+    double rest = -1.0;
+    const int n = bc__mc_strata(&cl, 1e-4, 1e-12, &st, &rest);
+    assert_true(n >= 4 && st);
+    assert_int_equal(st[0].failed, 0);
+    double sum = rest, one_wagon = 0.0;
+    for (int j = 0; j < n; j++) {
+        assert_true(st[j].p >= 1e-12);
+        assert_int_equal(st[j].failed, st[j].k[0] + st[j].k[1]);
+        sum += st[j].p;
+        if (st[j].k[0] == 0 && st[j].k[1] == 1)
+            one_wagon = st[j].p;
+    }
+    print_message("%d strata, rest %.3g, sum %.15f\n", n, rest, sum);
+    assert_near(sum, 1.0, 1e-12);
+    assert_near(one_wagon, 40.0 * 1e-4 * pow(1.0 - 1e-4, 40.0), 1e-15);
+    free(st);
+    for (int v = 0; v < 9; v++)
+        t->vehicles[v].mass_kg = 30000.0 + 1000.0 * v; /* none the wagons' 22 t */
+    bc__mc_classes_of(t, &cl);
+    assert_int_equal(cl.n, BC__MC_MAX_CLASSES);
+    assert_int_equal(cl.of[8], BC__MC_MAX_CLASSES - 1);
+    assert_int_equal(cl.units[BC__MC_MAX_CLASSES - 1], 2 + 2 + 2 * 12); /* vehicles 7, 8, 9-20 */
     free(t);
 }
 
@@ -599,6 +650,7 @@ int main(void)
         cmocka_unit_test(a_curve_derived_with_failures_holds_them),
         cmocka_unit_test(no_finite_curve_names_the_failed_stratum),
         cmocka_unit_test(the_deployed_model_uses_the_train_failure_p),
+        cmocka_unit_test(failure_strata_are_exact),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

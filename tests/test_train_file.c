@@ -852,9 +852,10 @@ static void brake_isolated_is_read_and_validated(void **state)
 static void brake_units_and_failure_p_are_read_and_validated(void **state)
 {
     (void)state;
-    bc_train *t = parse_ok(TRAIN(", 'brake_failure_p': 1e-4", WAGON(UNITS("4")) ", " WAGON(
-                                     ", 'brake': " BRAKE(CONST_LAW)) ", " WAGON("")),
-                           NULL, 0);
+    bc_train *t =
+        parse_ok(TRAIN(", 'brake_failure_p': 1e-4",
+                       WAGON(UNITS("4")) ", " WAGON(", 'brake': " BRAKE(CONST_LAW)) ", " WAGON("")),
+                 NULL, 0);
     assert_int_equal(t->vehicles[0].brake_units, 4);
     assert_int_equal(t->vehicles[1].brake_units, 1);
     assert_int_equal(bc_vehicle_brake_units(&t->vehicles[2]), 1);
@@ -871,8 +872,8 @@ static void brake_units_and_failure_p_are_read_and_validated(void **state)
                  "vehicle \"w\": brake_units given but the vehicle has no brake");
     expect_error(TRAIN(", 'brake_failure_p': 0.7", WAGON(UNITS("2"))), -ERANGE, "brake_failure_p",
                  "0.5");
-    expect_error(TRAIN(", 'brake_failure_p': -1e-9", WAGON(UNITS("2"))), -ERANGE,
-                 "brake_failure_p", "0.5");
+    expect_error(TRAIN(", 'brake_failure_p': -1e-9", WAGON(UNITS("2"))), -ERANGE, "brake_failure_p",
+                 "0.5");
     expect_set_error(TRAIN("", WAGON(UNITS("2"))), "brake_failure_p=nan", -EINVAL,
                      "brake_failure_p", "");
 }

@@ -837,9 +837,9 @@ static int read_vehicles(parser *p, json_t *arr)
 
 static int read_train(parser *p, json_t *doc)
 {
-    static const char *const keys[] = {"format",     "name",         "source",        "brake_pipe",
-                                       "resistance", "adhesion",     "friction_laws", "vehicles",
-                                       "effects",    "max_speed_kmh", "brake_failure_p"};
+    static const char *const keys[] = {
+        "format",        "name",     "source",  "brake_pipe",    "resistance",     "adhesion",
+        "friction_laws", "vehicles", "effects", "max_speed_kmh", "brake_failure_p"};
     static const char *const res_keys[] = {"davis"};
     bc__jctx *c = p->c;
     bc_train *t = p->t;

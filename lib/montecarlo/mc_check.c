@@ -266,49 +266,45 @@ static int check_sample(bc__mc_sampler *s, uint64_t seed0, const bc_mc_check_par
     }
 }
 
-double bc__mc_binomial_pmf(int n, int k, double p)
-{
-    return exp(lgamma(n + 1.0) - lgamma(k + 1.0) - lgamma(n - k + 1.0) + k * log(p) +
-               (n - k) * log1p(-p));
-}
-
-/* The check with brake failures, stratified exactly on their number K
- * of failed brake units (Binomial(n_units, p)): P(stop > curve) = sum_k P(K = k) P(stop >
- * curve | K = k). Each stratum with P(K = k) >= BC_MC_FAILURE_STRATUM_MIN
- * (1 - c) is sampled on its own (the failed brakes a uniform k-subset of
- * the braked vehicles, exact given K = k; stream seeds of their own but
- * stratum 0's, which are the caller's), as check_sample; the others, and
- * a sampled stratum k > 0 whose sample is degenerate, count as exceeded
- * (their probability is added to the estimate and the bound: an exact
- * upper bound of their share). The bound is sum_k P(K = k) U_k plus that
- * remainder, U_k each stratum's one-sided bound (conservative: the sum of
- * one-sided bounds at the same confidence). Degenerate when stratum 0 is. */
+/* The check with brake failures, stratified exactly on the numbers of
+ * failed brake units per failure class (bc__mc_classes: independent
+ * Binomial(units_c, p) each): P(stop > curve) = sum_j P(S_j) P(stop >
+ * curve | S_j). Each stratum with P(S_j) >= BC_MC_FAILURE_STRATUM_MIN
+ * (1 - c) is sampled on its own (the failed units a uniform subset of each
+ * class's, exact given the numbers; stream seeds of their own but the
+ * failure-free stratum's, which are the caller's), as check_sample; the
+ * others, and a sampled stratum with failures whose sample is degenerate,
+ * count as exceeded (their probability is added to the estimate and the
+ * bound: an exact upper bound of their share). The bound is sum_j P(S_j)
+ * U_j plus that remainder, U_j each stratum's one-sided bound
+ * (conservative: the sum of one-sided bounds at the same confidence).
+ * Degenerate when the failure-free stratum is (or is not sampled). */
 static int check_strata(bc__mc_sampler *s, const bc_mc_params *p, const bc_mc_check_params *cp,
                         double *d, double *lw, bc_mc_check *out)
 {
-    const int nb = s->n_units;
     const double pf = p->brake_failure_p, tail = 1.0 - out->confidence;
-    double est = 0.0, var = 0.0, upper = 0.0, rest = 0.0;
+    bc__mc_stratum *st = NULL;
+    double rest = 0.0;
+    const int ns = bc__mc_strata(&s->classes, pf, BC_MC_FAILURE_STRATUM_MIN * tail, &st, &rest);
+    if (ns < 0)
+        return ns;
+    double est = 0.0, var = 0.0, upper = 0.0;
     long runs = 0, hits = 0;
     int strata = 0, stages = 0, converged = 1, attempts = 0;
     bc_mc_check st0;
     memset(&st0, 0, sizeof st0);
-    for (int k = 0; k <= nb; k++) {
-        const double pk = bc__mc_binomial_pmf(nb, k, pf);
-        if (!(pk >= BC_MC_FAILURE_STRATUM_MIN * tail)) {
-            rest += pk;
-            continue;
-        }
+    for (int j = 0; j < ns; j++) {
         bc_mc_check sk = *out;
-        s->fixed_failures = k;
+        s->fixed = &st[j];
         const uint64_t seed =
-            k ? p->seed ^ (UINT64_C(0x94d049bb133111eb) * (uint64_t)(unsigned)k) : p->seed;
+            j ? p->seed ^ (UINT64_C(0x94d049bb133111eb) * (uint64_t)(unsigned)j) : p->seed;
         int rc = check_sample(s, seed, cp, d, lw, &sk);
         if (rc < 0) {
-            s->fixed_failures = -1;
+            s->fixed = NULL;
+            free(st);
             return rc;
         }
-        if (k == 0)
+        if (st[j].failed == 0)
             st0 = sk;
         strata++;
         runs += sk.n_runs;
@@ -316,15 +312,16 @@ static int check_strata(bc__mc_sampler *s, const bc_mc_params *p, const bc_mc_ch
         stages = sk.ce_stages > stages ? sk.ce_stages : stages;
         converged &= sk.ce_converged;
         attempts = sk.ce_attempts > attempts ? sk.ce_attempts : attempts;
-        if (k > 0 && sk.degenerate) {
-            rest += pk;
+        if (st[j].failed > 0 && sk.degenerate) {
+            rest += st[j].p;
             continue;
         }
-        est += pk * sk.exceed_p;
-        var += pk * pk * sk.exceed_se * sk.exceed_se;
-        upper += pk * sk.exceed_upper;
+        est += st[j].p * sk.exceed_p;
+        var += st[j].p * st[j].p * sk.exceed_se * sk.exceed_se;
+        upper += st[j].p * sk.exceed_upper;
     }
-    s->fixed_failures = -1;
+    s->fixed = NULL;
+    free(st);
     const bc_mc_check keep = *out;
     *out = st0.n_runs ? st0 : keep;
     out->confidence = keep.confidence;
@@ -426,8 +423,17 @@ int bc_mc_check_model(const bc_train *t, const bc_mc_params *p, const bc_mc_chec
     }
     if (rc == 0) {
         info->failed_stratum = -1;
-        rc = bc_mc_deployed_model(t, v_max, cp->level, p->n_threads, g, info);
+        if (cp->derive_as_checked) {
+            bc_mc_derive_params dp;
+            bc_mc_derive_params_default(&dp);
+            dp.v_max_mps = v_max;
+            dp.levels = 1u << cp->level;
+            rc = bc_mc_derive_gamma(t, p, &dp, g, info);
+        } else {
+            rc = bc_mc_deployed_model(t, v_max, cp->level, p->n_threads, g, info);
+        }
         ret->derive_failed_stratum = rc == -EDOM ? info->failed_stratum : -1;
+        ret->derive_failed_stratum_p = rc == -EDOM ? info->failed_stratum_p : 0.0;
     }
     if (rc == 0)
         out->derivation = info->level[cp->level];
@@ -454,6 +460,7 @@ int bc_mc_check_model(const bc_train *t, const bc_mc_params *p, const bc_mc_chec
     }
     if (rc == 0) {
         out->derive_failed_stratum = -1;
+        out->derive_failed_stratum_p = 0.0;
         *ret = *out;
     }
     free(info);

@@ -214,14 +214,19 @@ typedef struct ctx {
     const bc_train *t;
     bc_mc_params p;
     const bc_mc_derive_params *dp;
-    int fixed_failures; /* -1: failures (if any) Bernoulli; k >= 0: the stratum of k */
-    double target_p;    /* the exceedance the bounds are taken at */
-    uint64_t salt;      /* of the stratum's streams (0: stratum 0, or no failures) */
+    const bc__mc_stratum *fixed; /* NULL: failures (if any) Bernoulli; else the stratum */
+    double target_p;             /* the exceedance the bounds are taken at */
+    uint64_t salt;               /* of the stratum's streams (0: stratum 0, or no failures) */
     int nq;
     double v0[BC_MC_DERIVE_MAX_SPEEDS];
     bc_gamma_draw *draws[BC_MC_DERIVE_MAX_SPEEDS];
     double *d, *lw, *scratch;
     long cap;
+    /* with brake failures: the sorted sample of stratum keep_j (>= 0) at
+     * speed q is kept in keep[keep_j * nq + q] (keep_n points) */
+    pair **keep;
+    long *keep_n;
+    int keep_j;
 } ctx;
 
 /* Simulate n trains (stream seed of `level` and `what`) from speeds
@@ -252,15 +257,24 @@ static int bounds(ctx *c, int level, long n, int q_lo, int q_hi, int weighted,
     for (int q = q_lo; q < q_hi; q++) {
         long hits;
         double ess;
-        const double u = upper_bound_quantile(c->d + (q - q_lo), (size_t)nq,
-                                              weighted ? c->lw : NULL, n, c->target_p, zq,
-                                              c->dp->bound_confidence, c->scratch, &hits, &ess);
+        const double u =
+            upper_bound_quantile(c->d + (q - q_lo), (size_t)nq, weighted ? c->lw : NULL, n,
+                                 c->target_p, zq, c->dp->bound_confidence, c->scratch, &hits, &ess);
         info->failed_level = level;
         info->failed_speed = q;
         info->failed_hits = hits;
         info->failed_ess = ess;
         if (!isfinite(u))
             return -EDOM;
+        if (c->keep && c->keep_j >= 0) {
+            const size_t at = (size_t)c->keep_j * (size_t)c->nq + (size_t)q;
+            pair *kp = realloc(c->keep[at], (size_t)n * sizeof *kp);
+            if (!kp)
+                return -ENOMEM;
+            memcpy(kp, c->scratch, (size_t)n * sizeof *kp);
+            c->keep[at] = kp;
+            c->keep_n[at] = n;
+        }
         if (!weighted)
             ess = (double)hits;
         else if (hits < BC_MC_IS_MIN_HITS || ess < BC_MC_IS_MIN_ESS)
@@ -280,7 +294,7 @@ static int sampler_at(ctx *c, double v0, bc__mc_sampler *smp)
     pp.v0_mps = v0;
     int rc = bc__mc_sampler_init(smp, c->t, &pp, 1);
     smp->etime_infinite = 1;
-    smp->fixed_failures = c->fixed_failures;
+    smp->fixed = c->fixed;
     return rc;
 }
 
@@ -355,66 +369,168 @@ static int importance_bounds(ctx *c, int level, bc_mc_derivation *info)
     return 0;
 }
 
+/* A point of a stratum's kept sample, for the combined bound. */
+typedef struct tagged {
+    double d, w;
+    int j;
+} tagged;
+
+static int cmp_tagged_desc(const void *a, const void *b)
+{
+    const double x = ((const tagged *)a)->d, y = ((const tagged *)b)->d;
+    return (x < y) - (x > y);
+}
+
+/* One stratum's one-sided bound on P(stop > x | S_j) from its kept stops
+ * beyond x (sums sh, sh2 of their weights, hits of them, n in all):
+ * Clopper-Pearson for a plain sample, p + z se for a weighted one, which
+ * on fewer than BC_MC_IS_MIN_HITS stops is taken at that many (u_min: the
+ * bound there; a longer x cannot have more exceedance). */
+static double stratum_bound(int weighted, double sh, double sh2, long hits, long n, double zq,
+                            double conf, double u_min)
+{
+    if (!weighted)
+        return bc_mc_clopper_pearson_upper(hits, n, conf);
+    if (hits < BC_MC_IS_MIN_HITS)
+        return u_min;
+    const double nn = (double)n, pe = sh / nn;
+    return pe + zq * sqrt(fmax(sh2 - nn * pe * pe, 0.0) / (nn - 1.0) / nn);
+}
+
+/* The smallest distance x at speed q whose combined bound sum_j P(S_j)
+ * U_j(x) is at most budget, from the kept samples of the sampled strata
+ * (weighted[j], probability pj[j]); *ret_x INFINITY when even beyond every
+ * kept stop the sum exceeds the budget. */
+static int combined_bound(ctx *c, int q, int ns, const int *sampled, const int *weighted,
+                          const double *pj, double budget, double *ret_x)
+{
+    const double zq = bc__mc_normal_upper_quantile(c->dp->bound_confidence);
+    const double conf = c->dp->bound_confidence;
+    long total = 0;
+    for (int j = 0; j < ns; j++)
+        total += sampled[j] ? c->keep_n[(size_t)j * (size_t)c->nq + (size_t)q] : 0;
+    tagged *pt = malloc((size_t)total * sizeof *pt);
+    double *sh = calloc((size_t)ns * 3, sizeof *sh);
+    long *hits = calloc((size_t)ns, sizeof *hits);
+    if (!pt || !sh || !hits) {
+        free(pt);
+        free(sh);
+        free(hits);
+        return -ENOMEM;
+    }
+    double *sh2 = sh + ns, *u_min = sh + 2 * ns, sum = 0.0;
+    long m = 0;
+    for (int j = 0; j < ns; j++) {
+        if (!sampled[j])
+            continue;
+        const size_t at = (size_t)j * (size_t)c->nq + (size_t)q;
+        const pair *kp = c->keep[at];
+        const long n = c->keep_n[at];
+        double a = 0.0, a2 = 0.0;
+        for (long i = 0; i < n; i++) {
+            pt[m++] = (tagged){kp[i].d, kp[i].w, j};
+            if (i < BC_MC_IS_MIN_HITS) { /* kept sorted by decreasing distance */
+                a += kp[i].w;
+                a2 += kp[i].w * kp[i].w;
+            }
+        }
+        u_min[j] = stratum_bound(1, a, a2, BC_MC_IS_MIN_HITS, n, zq, conf, 0.0);
+        sum += pj[j] * stratum_bound(weighted[j], 0.0, 0.0, 0, n, zq, conf, u_min[j]);
+    }
+    qsort(pt, (size_t)m, sizeof *pt, cmp_tagged_desc);
+    double x = INFINITY;
+    for (long i = 0; i < m; i++) {
+        if (isfinite(pt[i].d)) { /* stops without end are beyond every x */
+            if (!(sum <= budget))
+                break;
+            x = pt[i].d; /* beyond it: pt[0..i-1] */
+        }
+        const int j = pt[i].j;
+        const long n = c->keep_n[(size_t)j * (size_t)c->nq + (size_t)q];
+        const double before =
+            stratum_bound(weighted[j], sh[j], sh2[j], hits[j], n, zq, conf, u_min[j]);
+        sh[j] += pt[i].w;
+        sh2[j] += pt[i].w * pt[i].w;
+        hits[j]++;
+        sum += pj[j] *
+               (stratum_bound(weighted[j], sh[j], sh2[j], hits[j], n, zq, conf, u_min[j]) - before);
+    }
+    *ret_x = x;
+    free(hits);
+    free(sh);
+    free(pt);
+    return 0;
+}
+
 /* The bounds of an importance level with brake failures, stratified
- * exactly on their number K ~ Binomial(n_units, p) as the check is
- * (mc_check.c): P(stop > x) = sum_k P(K = k) P(stop > x | K = k). Strata
- * with P(K = k) < BC_MC_FAILURE_STRATUM_MIN target_p count as exceeded
- * (`rest`); the remaining budget target_p - rest is shared equally among
- * the other strata, stratum k's share as the conditional target t_k =
- * share / P(K = k); a stratum with t_k >= 1 may exceed wholly (counted as
- * exceeded, its unused share given to the others); each other stratum is
- * sampled on its own (the failed units a uniform k-subset; plain with the
- * Clopper-Pearson bound when t_k >= BC_MC_DERIVE_PLAIN_MIN_P, else by
+ * exactly on the numbers of failed brake units per failure class as the
+ * check is (mc_check.c, bc__mc_strata): P(stop > x) = sum_j P(S_j) P(stop
+ * > x | S_j). Strata with P(S_j) < BC_MC_FAILURE_STRATUM_MIN target_p
+ * count as exceeded (`rest`); the remaining budget target_p - rest is
+ * shared equally among the other strata, stratum j's share as the
+ * conditional target t_j = share / P(S_j); a stratum with t_j >= 1 may
+ * exceed wholly (counted as exceeded, its unused share given to the
+ * others); each other stratum is sampled on its own (plain with the
+ * Clopper-Pearson bound when t_j >= BC_MC_DERIVE_PLAIN_MIN_P, else by
  * importance sampling per band as importance_bounds), and the level's
- * bound is the largest of the strata's bounds at their t_k: at that
- * distance the sum of P(K = k) times each stratum's one-sided bound plus
- * the exceeded share is at most target_p. Streams: stratum 0 those of the
- * level without failures, stratum k > 0 its own. A stratum whose bound is
- * infinite (every unit failed, or stops without end) fails with -EDOM
- * (failed_stratum). */
+ * bound is the largest of the strata's bounds at their t_j: at that
+ * distance the sum of P(S_j) times each stratum's one-sided bound plus the
+ * exceeded share is at most target_p. Streams: the failure-free stratum
+ * those of the level without failures, stratum j > 0 its own. A stratum
+ * whose bound is infinite (every unit failed, or stops without end) fails
+ * with -EDOM (failed_stratum, failed_stratum_p). */
 static int failure_bounds(ctx *c, int level, bc_mc_derivation *info)
 {
-    const int nu = bc__mc_n_units(c->t);
     bc_mc_derive_level *lv = &info->level[level];
-    const double tp = lv->target_p, pf = c->p.brake_failure_p;
-    double *pk = malloc((size_t)(nu + 1) * sizeof *pk);
-    signed char *state = malloc((size_t)(nu + 1)); /* 0 rest, 1 wholly exceeded, 2 sampled */
-    double acc[BC_MC_DERIVE_MAX_SPEEDS];
-    int rc = pk && state ? 0 : -ENOMEM;
+    const double tp = lv->target_p;
+    bc__mc_classes cl;
+    bc__mc_classes_of(c->t, &cl);
+    bc__mc_stratum *st = NULL;
     double rest = 0.0;
-    for (int k = 0; k <= nu && rc == 0; k++) {
-        pk[k] = bc__mc_binomial_pmf(nu, k, pf);
-        state[k] = pk[k] >= BC_MC_FAILURE_STRATUM_MIN * tp ? 2 : 0;
-        rest += state[k] ? 0.0 : pk[k];
-    }
+    const int ns =
+        bc__mc_strata(&cl, c->p.brake_failure_p, BC_MC_FAILURE_STRATUM_MIN * tp, &st, &rest);
+    if (ns < 0)
+        return ns;
+    signed char *state = malloc((size_t)ns + 1); /* 1 wholly exceeded, 2 sampled */
+    int *sampled = calloc((size_t)ns + 1, 2 * sizeof *sampled), *weighted = sampled + ns + 1;
+    double *pj = malloc(((size_t)ns + 1) * sizeof *pj);
+    c->keep = calloc((size_t)ns * (size_t)c->nq, sizeof *c->keep);
+    c->keep_n = calloc((size_t)ns * (size_t)c->nq, sizeof *c->keep_n);
+    double acc[BC_MC_DERIVE_MAX_SPEEDS];
+    int rc = state && sampled && pj && c->keep && c->keep_n ? 0 : -ENOMEM;
     double budget = tp - rest;
-    int m = 0;
-    for (int k = 0; k <= nu && rc == 0; k++)
-        m += state[k] == 2;
+    int m = ns;
+    for (int j = 0; j < ns && rc == 0; j++)
+        state[j] = 2;
     for (int changed = 1; changed && rc == 0 && m > 0;) {
         changed = 0;
-        for (int k = 0; k <= nu; k++) {
-            if (state[k] == 2 && budget / m >= pk[k]) {
-                state[k] = 1;
-                budget -= pk[k];
+        for (int j = 0; j < ns; j++) {
+            if (state[j] == 2 && budget / m >= st[j].p) {
+                state[j] = 1;
+                budget -= st[j].p;
                 m--;
                 changed = 1;
             }
         }
     }
-    if (rc == 0 && !(budget > 0.0))
-        rc = -ERANGE;
+    if (rc == 0 && (!(budget > 0.0) || m == 0))
+        rc = -ERANGE; /* nothing left to sample, or no budget: not a curve of this level */
     for (int q = 0; q < c->nq; q++)
         acc[q] = 0.0;
     lv->failure_strata = 0;
-    for (int k = 0; k <= nu && rc == 0; k++) {
-        if (state[k] != 2)
+    for (int j = 0; j < ns && rc == 0; j++) {
+        if (state[j] != 2)
             continue;
-        c->fixed_failures = k;
-        c->target_p = budget / m / pk[k];
-        c->salt = k ? UINT64_C(0x94d049bb133111eb) * (uint64_t)(unsigned)k : 0;
-        info->failed_stratum = k;
-        if (c->target_p >= BC_MC_DERIVE_PLAIN_MIN_P) {
+        c->fixed = &st[j];
+        c->target_p = budget / m / st[j].p;
+        c->salt = j ? UINT64_C(0x94d049bb133111eb) * (uint64_t)(unsigned)j : 0;
+        info->failed_stratum = st[j].failed;
+        info->failed_stratum_p = st[j].p;
+        c->keep_j = j;
+        sampled[j] = 1;
+        weighted[j] = c->target_p < BC_MC_DERIVE_PLAIN_MIN_P;
+        pj[j] = st[j].p;
+        if (!weighted[j]) {
             bc__mc_sampler smp;
             rc = sampler_at(c, c->v0[c->nq - 1], &smp);
             if (rc == 0)
@@ -429,16 +545,32 @@ static int failure_bounds(ctx *c, int level, bc_mc_derivation *info)
             acc[q] = fmax(acc[q], info->bound_m[level][q]);
         lv->failure_strata++;
     }
+    c->keep_j = -1;
+    /* the combined bound from the strata's samples; where those cannot
+     * meet the budget, the largest of the strata's own bounds */
+    for (int q = 0; q < c->nq && rc == 0; q++) {
+        double x;
+        rc = combined_bound(c, q, ns, sampled, weighted, pj, budget, &x);
+        info->bound_m[level][q] = rc == 0 && isfinite(x) ? x : acc[q];
+    }
     if (rc == 0) {
-        memcpy(info->bound_m[level], acc, (size_t)c->nq * sizeof *acc);
         lv->failure_rest_p = tp - budget;
         info->failed_stratum = -1;
+        info->failed_stratum_p = 0.0;
     }
-    c->fixed_failures = -1;
+    for (size_t i = 0; c->keep && i < (size_t)ns * (size_t)c->nq; i++)
+        free(c->keep[i]);
+    free(c->keep);
+    free(c->keep_n);
+    c->keep = NULL;
+    c->keep_n = NULL;
+    c->fixed = NULL;
     c->target_p = tp;
     c->salt = 0;
+    free(pj);
+    free(sampled);
     free(state);
-    free(pk);
+    free(st);
     return rc;
 }
 
@@ -455,7 +587,8 @@ static int init_ctx(ctx *c, const bc_train *t, const bc_mc_params *p, const bc_m
 {
     memset(c, 0, sizeof *c);
     c->t = t;
-    c->fixed_failures = -1;
+    c->fixed = NULL;
+    c->keep_j = -1;
     c->p = *p;
     c->dp = dp;
     c->nq = bc__mc_speeds(dp->v_max_mps, c->v0);
@@ -495,8 +628,10 @@ int bc_mc_derive_gamma(const bc_train *t, const bc_mc_params *p, const bc_mc_der
     p = &pp;
     bc_mc_derivation *info = calloc(1, sizeof *info);
     bc_gamma_physics *g = malloc(sizeof *g);
-    if (info)
+    if (info) {
         info->failed_stratum = -1;
+        info->failed_stratum_p = 0.0;
+    }
     ctx c;
     int rc = info && g ? init_ctx(&c, t, p, dp) : -ENOMEM;
     const unsigned mask = dp->levels ? dp->levels : (1u << BC_GAMMA_LEVELS) - 1u;
@@ -606,8 +741,8 @@ int bc_mc_deployed_model(const bc_train *t, double v_max_mps, int level, int n_t
     return bc_mc_derive_gamma(t, &p, &dp, ret_model, ret_info);
 }
 
-const char *bc_mc_derive_strerror(int rc, const bc_train *t, double pf, const bc_mc_derivation *info,
-                                  char *buf, size_t n)
+const char *bc_mc_derive_strerror(int rc, const bc_train *t, double pf,
+                                  const bc_mc_derivation *info, char *buf, size_t n)
 {
     const int k = info && rc == -EDOM ? info->failed_stratum : -1;
     if (k >= 0 && t) {
@@ -617,7 +752,7 @@ const char *bc_mc_derive_strerror(int rc, const bc_train *t, double pf, const bc
                  "demand: %.3g for this stratum) the stops have no finite bound at the level "
                  "(%s): no finite curve can hold it; give the vehicles their independent "
                  "brake_units (docs/train-file.md), a lower brake_failure_p or a lower level",
-                 k, nu, pf, nu > 0 && pf > 0.0 ? bc__mc_binomial_pmf(nu, k, pf) : 0.0,
+                 k, nu, pf, info->failed_stratum_p,
                  k == nu ? "no brake force is left" : "stops without end within 600 s");
         return buf;
     }

@@ -39,6 +39,40 @@ typedef struct bc__mc_tilt {
     double m[BC__MC_NVAR];
 } bc__mc_tilt;
 
+/* Failure classes of a train's braked vehicles: vehicles of the same
+ * friction law, gain, mass and brake units share a class (at most
+ * BC__MC_MAX_CLASSES; the vehicles of any further kind join the last). The
+ * strata of the brake failures are the numbers of failed units per class:
+ * for independent failures of equal p the failed units are, given those
+ * numbers, a uniform subset of each class's units, whatever the classes, so
+ * the stratification is exact; classes of like vehicles keep each stratum
+ * free of a mixture of very different stops (a failed locomotive among
+ * failed wagons). */
+#define BC__MC_MAX_CLASSES 8
+#define BC__MC_MAX_STRATA 512
+
+typedef struct bc__mc_classes {
+    int n;                                   /* classes (0: no braked vehicle) */
+    int units[BC__MC_MAX_CLASSES];           /* brake units of each */
+    unsigned char of[BC_TRAIN_MAX_VEHICLES]; /* class of braked vehicle v */
+} bc__mc_classes;
+
+typedef struct bc__mc_stratum {
+    int k[BC__MC_MAX_CLASSES]; /* failed units per class */
+    int failed;                /* their sum */
+    double p;                  /* P(this stratum) */
+} bc__mc_stratum;
+
+void bc__mc_classes_of(const bc_train *t, bc__mc_classes *ret);
+
+/* The strata of failure probability pf (0 < pf < 1) of probability at
+ * least min_p, the one without failures first (if it is one of them),
+ * into *ret (malloc'd, to free; at most BC__MC_MAX_STRATA), *ret_rest the total probability of the
+ * others (exact: the strata's probabilities and rest sum to 1). Returns their number, -ENOMEM, or
+ * -ERANGE (more than BC__MC_MAX_STRATA). */
+int bc__mc_strata(const bc__mc_classes *c, double pf, double min_p, bc__mc_stratum **ret,
+                  double *ret_rest);
+
 typedef struct bc__mc_sampler {
     const bc_train *t;
     bc_mc_params p;
@@ -50,12 +84,13 @@ typedef struct bc__mc_sampler {
     int etime_infinite; /* a stop without end within t_max: distance INFINITY */
     double dof;         /* of the friction chi-square; INFINITY: none */
     int n_braked;
-    int n_units;        /* brake units of the braked vehicles (bc_vehicle_brake_units) */
-    int line_common;    /* draw the laws' common line normal (friction, >= 2 laws, r > 0) */
-    int vehicle_gains;  /* gains set per stop (gain source or failures) */
-    int fixed_failures; /* -1: failures Bernoulli(brake_failure_p) per brake unit; k >= 0:
-                           exactly k failed units, a uniform k-subset (a stratum of the
-                           check or of the derivation) */
+    int n_units;       /* brake units of the braked vehicles (bc_vehicle_brake_units) */
+    int line_common;   /* draw the laws' common line normal (friction, >= 2 laws, r > 0) */
+    int vehicle_gains; /* gains set per stop (gain source or failures) */
+    bc__mc_classes classes;
+    const bc__mc_stratum *fixed; /* NULL: failures Bernoulli(brake_failure_p) per brake unit;
+                                    else exactly fixed->k[c] failed units of each class c, a
+                                    uniform subset (a stratum of the check or derivation) */
 } bc__mc_sampler;
 
 /* What a stop drew besides the train written to work, to apply friction

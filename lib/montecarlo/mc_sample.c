@@ -42,6 +42,93 @@ int bc__mc_n_units(const bc_train *t)
     return n;
 }
 
+void bc__mc_classes_of(const bc_train *t, bc__mc_classes *ret)
+{
+    memset(ret, 0, sizeof *ret);
+    int rep[BC__MC_MAX_CLASSES]; /* a vehicle of each class */
+    for (int v = 0; v < t->n_vehicles; v++) {
+        const bc_vehicle *a = &t->vehicles[v];
+        if (!a->braked)
+            continue;
+        int c = 0;
+        for (; c < ret->n; c++) {
+            const bc_vehicle *b = &t->vehicles[rep[c]];
+            if (a->friction_law == b->friction_law && a->gain_n_per_bar == b->gain_n_per_bar &&
+                a->mass_kg == b->mass_kg && bc_vehicle_brake_units(a) == bc_vehicle_brake_units(b))
+                break;
+        }
+        if (c == ret->n && ret->n < BC__MC_MAX_CLASSES)
+            rep[ret->n++] = v;
+        else if (c == ret->n)
+            c = BC__MC_MAX_CLASSES - 1; /* a further kind: with the last */
+        ret->of[v] = (unsigned char)c;
+        ret->units[c] += bc_vehicle_brake_units(a);
+    }
+}
+
+double bc__mc_binomial_pmf(int n, int k, double p)
+{
+    return exp(lgamma(n + 1.0) - lgamma(k + 1.0) - lgamma(n - k + 1.0) + k * log(p) +
+               (n - k) * log1p(-p));
+}
+
+typedef struct strata_walk {
+    const bc__mc_classes *c;
+    double pf, min_p, rest;
+    bc__mc_stratum *out, cur;
+    int n;
+} strata_walk;
+
+/* Classes c.. of the current partial stratum of probability pp: a
+ * completion below min_p adds its whole share (every completion of it) to
+ * rest. */
+static int strata_from(strata_walk *w, int c, double pp)
+{
+    if (c == w->c->n) {
+        if (w->n == BC__MC_MAX_STRATA)
+            return -ERANGE;
+        w->cur.p = pp;
+        w->out[w->n++] = w->cur;
+        return 0;
+    }
+    for (int k = 0; k <= w->c->units[c]; k++) {
+        const double pk = pp * bc__mc_binomial_pmf(w->c->units[c], k, w->pf);
+        if (!(pk >= w->min_p)) {
+            w->rest += pk;
+            continue;
+        }
+        w->cur.k[c] = k;
+        w->cur.failed += k;
+        const int rc = strata_from(w, c + 1, pk);
+        w->cur.failed -= k;
+        w->cur.k[c] = 0;
+        if (rc < 0)
+            return rc;
+    }
+    return 0;
+}
+
+int bc__mc_strata(const bc__mc_classes *c, double pf, double min_p, bc__mc_stratum **ret,
+                  double *ret_rest)
+{
+    strata_walk w;
+    memset(&w, 0, sizeof w);
+    w.c = c;
+    w.pf = pf;
+    w.min_p = min_p;
+    w.out = malloc(BC__MC_MAX_STRATA * sizeof *w.out);
+    if (!w.out)
+        return -ENOMEM;
+    const int rc = strata_from(&w, 0, 1.0);
+    if (rc < 0) {
+        free(w.out);
+        return rc;
+    }
+    *ret = w.out;
+    *ret_rest = w.rest;
+    return w.n;
+}
+
 int bc__mc_sampler_init(bc__mc_sampler *s, const bc_train *t, const bc_mc_params *p,
                         int no_resistance)
 {
@@ -67,7 +154,8 @@ int bc__mc_sampler_init(bc__mc_sampler *s, const bc_train *t, const bc_mc_params
     }
     s->any_source = sources_on(p) || p->brake_failure_p > 0.0;
     s->vehicle_gains = p->source[BC_MC_GAIN].cv > 0.0 || p->brake_failure_p > 0.0;
-    s->fixed_failures = -1;
+    s->fixed = NULL;
+    bc__mc_classes_of(t, &s->classes);
     s->line_common = s->draw && bc_gamma_draw_n_laws(s->draw) >= 2 && p->line_correlation > 0.0;
     s->shared_plan = !s->any_source && (!s->draw || bc_gamma_draw_shares_plan(s->draw));
     rc = bc_stop_config_default(t, &s->cfg);
@@ -110,7 +198,7 @@ void bc__mc_tilt_init(const bc__mc_sampler *s, bc__mc_tilt *ret)
         ret->active[BC__MC_SV + k] = on && per_vehicle(p, k);
     }
     ret->m[BC__MC_FAIL] = p->brake_failure_p;
-    ret->active[BC__MC_FAIL] = p->brake_failure_p > 0.0 && s->n_units > 0 && s->fixed_failures < 0;
+    ret->active[BC__MC_FAIL] = p->brake_failure_p > 0.0 && s->n_units > 0 && !s->fixed;
 }
 
 /* z + m, the log likelihood ratio of the shift added to *lw:
@@ -238,27 +326,32 @@ static void draw_sources(const bc__mc_sampler *s, const bc__mc_tilt *tl, bc_rng 
     work->pipe.propagation_mps = t->pipe.propagation_mps / f_common[BC_MC_PIPE];
     sv->failed = 0;
     const double pf = p->brake_failure_p;
-    if (pf > 0.0 && s->fixed_failures >= 0) {
-        /* exactly k failed brake units: a uniform k-subset of the braked
-         * vehicles' units (partial Fisher-Yates, one uniform per failed
-         * unit) */
+    if (pf > 0.0 && s->fixed) {
+        /* exactly k_c failed brake units in each class c: a uniform subset
+         * of the class's units (partial Fisher-Yates, one uniform per
+         * failed unit) */
+        const bc__mc_classes *cl = &s->classes;
         short idx[BC_TRAIN_MAX_VEHICLES * BC_VEHICLE_MAX_BRAKE_UNITS];
-        int nu = 0;
-        for (int v = 0; v < t->n_vehicles; v++)
-            for (int u = 0; t->vehicles[v].braked && u < bc_vehicle_brake_units(&t->vehicles[v]);
-                 u++)
-                idx[nu++] = (short)v;
-        const int k = s->fixed_failures < nu ? s->fixed_failures : nu;
-        for (int j = 0; j < k; j++) {
-            int r_j = j + (int)(bc_rng_uniform(r) * (double)(nu - j));
-            r_j = r_j < nu ? r_j : nu - 1;
-            const short tmp = idx[j];
-            idx[j] = idx[r_j];
-            idx[r_j] = tmp;
-            fail_unit(t, idx[j], sv);
+        for (int c = 0; c < cl->n; c++) {
+            int nu = 0;
+            for (int v = 0; v < t->n_vehicles; v++) {
+                if (!t->vehicles[v].braked || cl->of[v] != c)
+                    continue;
+                for (int u = 0; u < bc_vehicle_brake_units(&t->vehicles[v]); u++)
+                    idx[nu++] = (short)v;
+            }
+            const int k = s->fixed->k[c] < nu ? s->fixed->k[c] : nu;
+            for (int j = 0; j < k; j++) {
+                int r_j = j + (int)(bc_rng_uniform(r) * (double)(nu - j));
+                r_j = r_j < nu ? r_j : nu - 1;
+                const short tmp = idx[j];
+                idx[j] = idx[r_j];
+                idx[r_j] = tmp;
+                fail_unit(t, idx[j], sv);
+            }
+            sv->failed += k;
         }
-        sv->failed = k;
-        x[BC__MC_FAIL] = nu > 0 ? (double)k / nu : 0.0;
+        x[BC__MC_FAIL] = s->n_units > 0 ? (double)sv->failed / s->n_units : 0.0;
     } else if (pf > 0.0) {
         /* Bernoulli(pf) per braked unit, drawn as Bernoulli(q) under the
          * proposal: p / q at a failure, (1 - p) / (1 - q) otherwise */

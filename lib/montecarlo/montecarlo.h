@@ -246,6 +246,9 @@ typedef struct bc_mc_check_params {
     double curve_m;            /* > 0: check this distance instead of the derived model's */
     long pilot_runs;           /* per cross-entropy stage, 100 .. 1000000 (default 1000) */
     double bound_confidence;   /* one-sided confidence of exceed_upper, 0.5..0.9999 (0.95) */
+    int derive_as_checked;     /* bc_mc_check_model: 1 derives the model with the check's
+                                  own sources (p: spreads, correlations, failures) instead
+                                  of the deployed model's (default 0) */
 } bc_mc_check_params;
 
 void bc_mc_check_params_default(bc_mc_check_params *ret);
@@ -356,8 +359,8 @@ typedef struct bc_mc_derive_level {
     double min_ess;            /* over the speeds: their effective number */
     int ce_stages;             /* most cross-entropy stages of a band */
     int binding_speed;         /* index of the speed with the least margin model - U */
-    int failure_strata;        /* importance level with brake failures: strata of K failed
-                                  units sampled (0: not stratified) */
+    int failure_strata;        /* importance level with brake failures: strata (failed
+                                  units per failure class) sampled (0: not stratified) */
     double failure_rest_p;     /* their share counted as exceeded: strata below
                                   BC_MC_FAILURE_STRATUM_MIN target_p, and those allowed
                                   to exceed wholly */
@@ -373,7 +376,9 @@ typedef struct bc_mc_derivation {
     /* -ERANGE / -EDOM: the level and speed index whose bound failed, its
      * stops beyond and their effective number (-1 on success) */
     int failed_level, failed_speed;
-    int failed_stratum; /* with brake failures: the K of the failing stratum (-1: none) */
+    int failed_stratum;      /* with brake failures: the failed units of the failing
+                                stratum (-1: none) */
+    double failed_stratum_p; /* that stratum's probability */
     long failed_hits;
     double failed_ess;
 } bc_mc_derivation;
@@ -409,12 +414,14 @@ int bc_mc_deployed_model(const bc_train *t, double v_max_mps, int level, int n_t
  * train t with brake failure probability pf failed with rc; info (may be
  * NULL) its diagnostics (failed_stratum: the stratum of failed brake
  * units behind -EDOM). Written into buf (n bytes), returned. */
-const char *bc_mc_derive_strerror(int rc, const bc_train *t, double pf, const bc_mc_derivation *info,
-                                  char *buf, size_t n);
+const char *bc_mc_derive_strerror(int rc, const bc_train *t, double pf,
+                                  const bc_mc_derivation *info, char *buf, size_t n);
 
 /* The check of the deployed model over the train's speed range: the model
  * of bc_mc_deployed_model for v_max = cp->curve_v_max_mps (0: the train's
- * max_speed_mps) at cp->level, checked by bc_mc_check_curve (p's sources,
+ * max_speed_mps) at cp->level (with cp->derive_as_checked: of
+ * bc_mc_derive_gamma with p's sources, the level alone, default derivation
+ * parameters), checked by bc_mc_check_curve (p's sources,
  * seed, runs, threads; the model's distance as curve_m) from each speed:
  * v0[0..n-1] (each in (0, v_max]), or with n = 0 every 5 km/h from
  * BC_MC_DERIVE_V_MIN_KMH to v_max and v_max. */
@@ -423,12 +430,13 @@ typedef struct bc_mc_check_sweep {
     int n_speeds;
     double v0_mps[BC_MC_DERIVE_MAX_SPEEDS];
     bc_mc_check check[BC_MC_DERIVE_MAX_SPEEDS];
-    int worst;                     /* the speed whose bound is the largest share of 1 - c */
-    int holds;                     /* the check holds at every speed */
-    bc_mc_derive_level derivation; /* of the level checked */
-    int derive_failed_stratum;     /* -EDOM of the derivation with brake failures: the
-                                      number of failed units whose stops have no bound
-                                      (-1: another cause); written on -EDOM too */
+    int worst;                      /* the speed whose bound is the largest share of 1 - c */
+    int holds;                      /* the check holds at every speed */
+    bc_mc_derive_level derivation;  /* of the level checked */
+    int derive_failed_stratum;      /* -EDOM of the derivation with brake failures: the
+                                       number of failed units whose stops have no bound
+                                       (-1: another cause); written on -EDOM too */
+    double derive_failed_stratum_p; /* that stratum's probability */
 } bc_mc_check_sweep;
 
 /* Returns 0, -EINVAL (no v_max, a speed outside (0, v_max], more than

@@ -74,6 +74,7 @@ int bc_gamma_train_model_replace(const bc_train *t, double level_pct,
         g->level = level;
         g->position = tr->kind == BC_TRAIN_LAMBDA ? tr->lambda.position : tr->gamma.position;
         g->length_m = t->length_m;
+        g->brake_failure_p = t->brake_failure_p;
         rc = bc_gamma_physics_apply(&g->model, level, t->length_m, tr);
         if (rc < 0)
             bc_mc_derive_strerror(rc, t, t->brake_failure_p, NULL, why, sizeof why);

@@ -43,6 +43,7 @@ typedef struct bc_gamma_train_model {
     int level;                     /* level index (bc_gamma_level_index) */
     bc_brake_position position;    /* the brake position the ETCS train had, kept */
     double length_m;               /* the train file's */
+    double brake_failure_p;        /* the train file's, in the derivation */
 } bc_gamma_train_model;
 
 /* Derive the gamma models of the train file's train t (finished) up to

@@ -53,9 +53,9 @@ typedef struct bc_train {
     bc_davis davis; /* lumped resistance of the whole train */
     bc_pipe pipe;
     bc_adhesion_model adhesion_model;
-    double adhesion_mu0;  /* <= 0: the model's own */
-    bc_effects effects;   /* model terms of diagnosed effects; all 0: none */
-    double max_speed_mps; /* the train's maximum speed (train file); 0: not given */
+    double adhesion_mu0;    /* <= 0: the model's own */
+    bc_effects effects;     /* model terms of diagnosed effects; all 0: none */
+    double max_speed_mps;   /* the train's maximum speed (train file); 0: not given */
     double brake_failure_p; /* per-demand probability that a brake unit is inoperative
                                (train file); 0: none assumed */
     /* derived by bc_train_finish */

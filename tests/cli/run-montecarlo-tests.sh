@@ -146,4 +146,29 @@ if [ "$(wc -l < "$TMP/err")" -eq 1 ] && grep -q "^bcurve montecarlo: " "$TMP/err
 expect_exit 1 "missing train file" "$BC" montecarlo --train "$TMP/none.json" --v0-kmh 120 --brake emergency --runs 10 --seed 1
 expect_exit 1 "svg unwritable" "${MC[@]}" --svg "$TMP/no/such/dir/h.svg"
 
+# brake failures in the derived model: the train file's brake_failure_p;
+# ADE 19's one brake unit leaves no finite curve at 99.9999999 %, named
+ADE="$SRC/sim-feeds/trains/ade19.json"
+expect_exit 1 "one brake unit, failures 1e-4, 99.9999999 %" "$BC" montecarlo --train "$ADE" --v0-kmh 80 \
+  --brake emergency --runs 20 --seed 1 --check-curve --confidence 0.999999999 --check-speeds-kmh 80 \
+  --set brake_failure_p=1e-4
+grep -q "ade19.json: with 1 of the train's 1 brake units failed (each with probability 0.0001 per demand: 0.0001 for this stratum)" "$TMP/err" \
+  && grep -q "(no brake force is left): no finite curve can hold it" "$TMP/err" \
+  && ok "no finite curve: the failed stratum named" || bad "one unit: $(cat "$TMP/err")"
+if [ "$(wc -l < "$TMP/err")" -eq 1 ]; then ok "one-line error"; else bad "error: $(cat "$TMP/err")"; fi
+expect_exit 0 "four brake units, failures 1e-4, 99.9 %" "$BC" montecarlo --train "$ADE" --v0-kmh 80 \
+  --brake emergency --runs 400 --seed 1 --check-curve --confidence 0.999 --check-speeds-kmh 80 \
+  --set brake_failure_p=1e-4 --set 'vehicles[0].brake_units=4' --json --pilot-runs 300
+grep -q '"brake_failure_p": 0.0001' "$TMP/out" && grep -q '"failure_strata": 2' "$TMP/out" \
+  && ok "derivation's failures in the JSON" || bad "derivation JSON: $(grep -A12 derivation "$TMP/out")"
+expect_exit 2 "--derive-as-checked without --check-curve" "${MC[@]}" --derive-as-checked
+expect_exit 0 "derived as checked (failures given on the command line)" "$BC" montecarlo --train "$ADE" --v0-kmh 80 \
+  --brake emergency --runs 400 --seed 1 --check-curve --confidence 0.999 --check-speeds-kmh 80 \
+  --brake-failure-p 1e-4 --set 'vehicles[0].brake_units=4' --derive-as-checked --pilot-runs 300
+grep -q "the sources as checked" "$TMP/out" && grep -q "brake failures p 0.0001 per unit in the derivation: 2 strata sampled" "$TMP/out" \
+  && ok "derived as checked: named" || bad "as checked: $(cat "$TMP/out")"
+expect_exit 1 "brake_failure_p out of range" "$BC" montecarlo --train "$ADE" --v0-kmh 80 --brake emergency --runs 20 --seed 1 \
+  --set brake_failure_p=0.7
+grep -q "brake_failure_p" "$TMP/err" && ok "brake_failure_p range named" || bad "range: $(cat "$TMP/err")"
+
 finish

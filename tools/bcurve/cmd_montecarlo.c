@@ -45,6 +45,7 @@ typedef struct mc_args {
     double check_speeds_kmh[BC_MC_DERIVE_MAX_SPEEDS];
     bc_mc_check_method method;
     long pilot_runs;
+    int derive_as_checked;
 } mc_args;
 
 /* --sources LIST: 0, or -1 after a one-line error. Sources not listed are
@@ -232,6 +233,10 @@ static const bc_opt opts[] = {
      "the same as --method importance"},
     {"--pilot-runs", NULL, BC_OPT_WHOLE, F(pilot_runs), 0, 100.0, 1e6, 0, NULL, "N",
      "stops per cross-entropy stage, 100..1000000\n(default 1000)"},
+    {"--derive-as-checked", NULL, BC_OPT_FLAG, F(derive_as_checked), 0, 0, 0, 0, NULL, NULL,
+     "derive the checked model with the check's own\nsources (spreads, correlations, brake "
+     "failures)\ninstead of the onboard's defaults: what a margin\nfor them would cost "
+     "(docs/margins.md)"},
     {"--curve-v-max-kmh", NULL, BC_OPT_NUM, F(curve_v_max_kmh), 0, 1e-3, 500.0, 0, NULL, "V",
      "derive the model on [0, V] (default: the train\nfile's max_speed_kmh)"},
     {"--set", NULL, BC_OPT_SET, F(sets), F(n_sets), 0, MAX_SETS, 0, NULL, "KEY=VALUE",
@@ -272,8 +277,9 @@ static int check_args(const bc_cmd_spec *spec, void *args, unsigned long long gi
     }
     int have_confidence = bc_args_given(spec, given, "--confidence") ||
                           bc_args_given(spec, given, "--confidence-pct");
-    if (!a->check && (have_confidence || a->method != BC_MC_CHECK_AUTO)) {
-        bc_args_error(cmd, "--confidence, --method and --importance need --check-curve");
+    if (!a->check && (have_confidence || a->method != BC_MC_CHECK_AUTO || a->derive_as_checked)) {
+        bc_args_error(cmd, "--confidence, --method, --importance and --derive-as-checked need "
+                           "--check-curve");
         return -1;
     }
     int outs = (a->svg_path && strcmp(a->svg_path, "-") == 0) +
@@ -471,19 +477,24 @@ static json_t *check_json(const bc_mc_check *c)
     return o;
 }
 
-static json_t *sweep_json(const bc_mc_check_sweep *w)
+static json_t *sweep_json(const mc_args *a, const bc_train *t, const bc_mc_check_sweep *w)
 {
     json_t *o = check_json(&w->check[w->worst]);
     json_object_set_new(o, "v_max_kmh", json_real(bc_mps_to_kmh(w->v_max_mps)));
     json_object_set_new(o, "worst_v0_kmh", json_real(bc_mps_to_kmh(w->v0_mps[w->worst])));
     json_object_set_new(o, "holds_at_every_speed", json_boolean(w->holds));
     const bc_mc_derive_level *dl = &w->derivation;
-    json_object_set_new(o, "derivation",
-                        json_pack("{s:s, s:f, s:I, s:I, s:f, s:s}", "method",
-                                  bc_mc_check_method_name(dl->method), "target_exceed_p",
-                                  dl->target_p, "trains", (json_int_t)dl->n_trains,
-                                  "min_stops_beyond", (json_int_t)dl->min_hits, "min_ess",
-                                  dl->min_ess, "sources", "all (defaults)"));
+    json_object_set_new(
+        o, "derivation",
+        json_pack("{s:s, s:f, s:I, s:I, s:f, s:s}", "method", bc_mc_check_method_name(dl->method),
+                  "target_exceed_p", dl->target_p, "trains", (json_int_t)dl->n_trains,
+                  "min_stops_beyond", (json_int_t)dl->min_hits, "min_ess", dl->min_ess, "sources",
+                  a->derive_as_checked ? "as checked" : "all (defaults)"));
+    json_t *dj = json_object_get(o, "derivation");
+    json_object_set_new(dj, "brake_failure_p",
+                        json_real(a->derive_as_checked ? a->brake_failure_p : t->brake_failure_p));
+    json_object_set_new(dj, "failure_strata", json_integer(dl->failure_strata));
+    json_object_set_new(dj, "failure_rest_p", json_real(dl->failure_rest_p));
     json_t *sp = json_array();
     for (int q = 0; q < w->n_speeds; q++) {
         const bc_mc_check *c = &w->check[q];
@@ -529,7 +540,7 @@ static json_t *result_json(const mc_args *a, const bc_train *t, const bc_mc_resu
     json_object_set_new(o, "dt_s", json_real(a->dt_s));
     json_object_set_new(o, "sources", sources_json(a));
     if (c)
-        json_object_set_new(o, "check", sweep_json(c));
+        json_object_set_new(o, "check", sweep_json(a, t, c));
     return o;
 }
 
@@ -567,13 +578,19 @@ static void print_check(const bc_mc_check *c)
     printf("curve %s\n", c->holds ? "holds" : "not shown to hold");
 }
 
-static void print_sweep(const bc_mc_check_sweep *w)
+static void print_sweep(const mc_args *a, const bc_train *t, const bc_mc_check_sweep *w)
 {
     const bc_mc_derive_level *dl = &w->derivation;
-    printf("model derived for v_max %g km/h from full simulated stops (every source, %s "
+    const double pf = a->derive_as_checked ? a->brake_failure_p : t->brake_failure_p;
+    printf("model derived for v_max %g km/h from full simulated stops (%s, %s "
            "sampling, %ld trains, target exceedance %.3g at a one-sided 95 %% bound)\n",
-           bc_mps_to_kmh(w->v_max_mps), bc_mc_check_method_name(dl->method), dl->n_trains,
-           dl->target_p);
+           bc_mps_to_kmh(w->v_max_mps),
+           a->derive_as_checked ? "the sources as checked" : "every source at its default",
+           bc_mc_check_method_name(dl->method), dl->n_trains, dl->target_p);
+    if (pf > 0.0)
+        printf("brake failures p %g per unit in the derivation: %d strata sampled, %.3g counted as "
+               "exceeded\n",
+               pf, dl->failure_strata, dl->failure_rest_p);
     for (int q = 0; q < w->n_speeds; q++) {
         const bc_mc_check *c = &w->check[q];
         printf("  from %6.1f km/h: model %8.2f m, P(stop > curve) %.4g, bound %.4g%s\n",
@@ -650,6 +667,7 @@ int bc_cmd_montecarlo(int argc, char **argv)
         cp.method = a.method;
         cp.pilot_runs = a.pilot_runs;
         cp.curve_v_max_mps = bc_kmh_to_mps(a.curve_v_max_kmh);
+        cp.derive_as_checked = a.derive_as_checked;
         double v0[BC_MC_DERIVE_MAX_SPEEDS];
         for (int q = 0; q < a.n_check_speeds; q++)
             v0[q] = bc_kmh_to_mps(a.check_speeds_kmh[q]);
@@ -664,9 +682,11 @@ int bc_cmd_montecarlo(int argc, char **argv)
                          "derived curve would state no friction margin; give the law a spread "
                          "(docs/train-file.md)");
             else
-                bc_mc_derive_strerror(rc, t, t->brake_failure_p,
-                                      &(bc_mc_derivation){.failed_stratum = c->derive_failed_stratum},
-                                      why, sizeof why);
+                bc_mc_derive_strerror(
+                    rc, t, t->brake_failure_p,
+                    &(bc_mc_derivation){.failed_stratum = c->derive_failed_stratum,
+                                        .failed_stratum_p = c->derive_failed_stratum_p},
+                    why, sizeof why);
             bc_progress_end(&prog);
             bc_args_error(CMD, "%s: %s", a.train_path, why);
             goto out;
@@ -729,7 +749,7 @@ int bc_cmd_montecarlo(int argc, char **argv)
     } else {
         print_text(&a, t, &r);
         if (a.check)
-            print_sweep(c);
+            print_sweep(&a, t, c);
     }
     if (bc_stdout_finish(CMD) < 0)
         exit_code = BC_EXIT_FAILURE;

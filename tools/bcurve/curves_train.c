@@ -216,6 +216,9 @@ void bc__curves_train_write_json(FILE *out, const curves_train *ct)
             bc_mc_check_method_name(ct->gt.derivation.method),
             bc_gamma_kdry_tail_name(g->kdry_tail[ct->level]));
     bc__curves_json_number(out, ct->gt.derivation.target_p);
+    fputs(",\"brake_failure_p\":", out);
+    bc__curves_json_number(out, ct->gt.brake_failure_p);
+    fprintf(out, ",\"failure_strata\":%d", ct->gt.derivation.failure_strata);
     /* train.gamma of a scenario file, as used */
     fprintf(out, ",\n\"gamma\":{\"brake_position\":\"%s\",\"emergency\":",
             position_names[ct->gt.position]);
