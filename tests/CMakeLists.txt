@@ -24,9 +24,11 @@ foreach(t IN ITEMS
     test_sort)
   bc_unit_test(${t})
 endforeach()
-# The 20-seed derivation test runs 3 seeds under the sanitizers.
+# The derivation seed tests run 3 (derive) and 1 (failures) seeds under the
+# sanitizers.
 if(BC_SANITIZE)
   target_compile_definitions(test_montecarlo_derive PRIVATE BC_SANITIZED_BUILD=1)
+  target_compile_definitions(test_montecarlo_failures PRIVATE BC_SANITIZED_BUILD=1)
 endif()
 # The KORAIL campaign check samples every source (a stop plan per stop):
 # fewer runs in the sanitizer build (tolerances in test_montecarlo.c).

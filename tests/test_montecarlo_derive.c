@@ -21,6 +21,7 @@
 #include "bc_assert.h"
 #include "montecarlo/montecarlo.h"
 #include "physics/units.h"
+#include "mc_check_util.h"
 #include "ref_util.h"
 
 #define KORAIL2 "sim-feeds/trains/korail-7600-2flat.json"
@@ -164,28 +165,13 @@ static void derived_curve_holds_over_twenty_derivation_seeds(void **state)
         bc_mc_derive_params dp = dparams(120.0, 1u << 3, seed);
         assert_int_equal(bc_mc_derive_gamma(t, &p, &dp, g, NULL), 0);
         for (int q = 0; q < 4; q++) {
-            bc_mc_params pc = p;
-            pc.v0_mps = bc_kmh_to_mps(speeds_kmh[q]);
-            pc.n_runs = 2000;
-            pc.seed = 1000 + seed;
-            bc_mc_check_params cp;
-            bc_mc_check_params_default(&cp);
-            cp.level = 3;
-            cp.pilot_runs = 500;
-            assert_int_equal(
-                bc_gamma_step_distance_m(&g->emergency, &g->kdry_rst[3], pc.v0_mps, &cp.curve_m),
-                0);
+            double d;
+            worst =
+                fmax(worst, mc_check_derived(t, &p, g, 3, speeds_kmh[q], seed, 1000 + seed, &d));
             if (q == 3) {
-                dmin = fmin(dmin, cp.curve_m);
-                dmax = fmax(dmax, cp.curve_m);
+                dmin = fmin(dmin, d);
+                dmax = fmax(dmax, d);
             }
-            bc_mc_check c;
-            assert_int_equal(bc_mc_check_curve(t, &pc, &cp, &c), 0);
-            worst = fmax(worst, c.exceed_upper);
-            if (!c.holds)
-                fail_msg("seed %llu from %g km/h: model %.2f m, P %.3g, bound %.3g%s",
-                         (unsigned long long)seed, speeds_kmh[q], cp.curve_m, c.exceed_p,
-                         c.exceed_upper, c.degenerate ? " (degenerate)" : "");
         }
     }
     printf("99.9 %%, %d derivation seeds: model from 120 km/h %.1f .. %.1f m, largest check "

@@ -23,6 +23,7 @@
 #include "gamma/gamma_physics.h"
 #include "montecarlo/mc_internal.h" /* the failure classes and strata (library-internal) */
 #include "montecarlo/montecarlo.h"
+#include "mc_check_util.h"
 #include "ref_util.h"
 
 #define KORAIL20 "sim-feeds/trains/korail-7600-20flat.json"
@@ -637,6 +638,52 @@ static void failure_strata_are_exact(void **state)
     free(t);
 }
 
+/* The stratified derivation's statement where it can fail: KORAIL + 2,
+ * friction and failures p = 1e-3 (the failures more probable than 1 - c),
+ * the 99.9 % model derived for 60 km/h with ten derivation seeds (one
+ * under the sanitizers, 10-20 times slower), each checked (stratified) from 30 and 60 km/h on
+ * streams of another seed: every bound at most 1e-3, and the 60 km/h
+ * distance within 5 % over the seeds. */
+static void derived_with_failures_holds_over_derivation_seeds(void **state)
+{
+    (void)state;
+    bc_train *t = ref_load_train(KORAIL2, NULL, 0);
+    bc_mc_params p;
+    params(&p, 1);
+    bc_mc_params_friction_only(&p);
+    p.n_threads = 2;
+    p.brake_failure_p = 1e-3;
+    bc_gamma_physics *g = malloc(sizeof *g);
+    assert_non_null(g);
+#ifdef BC_SANITIZED_BUILD
+    const uint64_t n_seeds = 1;
+#else
+    const uint64_t n_seeds = 10;
+#endif
+    double dmin = INFINITY, dmax = 0.0, worst = 0.0;
+    for (uint64_t seed = 1; seed <= n_seeds; seed++) {
+        bc_mc_derive_params dp;
+        derive_params(&dp, 60.0, 3);
+        dp.seed = seed;
+        assert_int_equal(bc_mc_derive_gamma(t, &p, &dp, g, NULL), 0);
+        for (int q = 0; q < 2; q++) {
+            double d;
+            worst =
+                fmax(worst, mc_check_derived(t, &p, g, 3, q ? 60.0 : 30.0, seed, 1000 + seed, &d));
+            if (q == 1) {
+                dmin = fmin(dmin, d);
+                dmax = fmax(dmax, d);
+            }
+        }
+    }
+    print_message("99.9 %%, p 1e-3, %d derivation seeds: model from 60 km/h %.1f .. %.1f m, "
+                  "largest check bound %.3g (limit 1e-3)\n",
+                  (int)n_seeds, dmin, dmax, worst);
+    assert_true(dmax - dmin < 0.05 * dmin);
+    free(g);
+    free(t);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -651,6 +698,7 @@ int main(void)
         cmocka_unit_test(no_finite_curve_names_the_failed_stratum),
         cmocka_unit_test(the_deployed_model_uses_the_train_failure_p),
         cmocka_unit_test(failure_strata_are_exact),
+        cmocka_unit_test(derived_with_failures_holds_over_derivation_seeds),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
