@@ -268,7 +268,20 @@ if grep -q "no friction law has statistics" "$TMP/err"; then bad "ADE 19 with cv
 expect_exit 0 "ADE 19 json" "$BC" curves "$GCASE" --train "$ADE19" --speeds 50:50:1 --format json
 grep -qF '"flags":[]' "$TMP/out" && grep -qF '"kdry_extrapolated":false' "$TMP/out" \
   && grep -qF '"kdry_method":"importance"' "$TMP/out" && ok "ADE 19 json: no flags, importance-sampled Kdry" || bad "ADE 19 json flags"
+grep -qF '"brake_failure_p":0,"failure_strata":0' "$TMP/out" && ok "ADE 19 json: no brake failures in the derivation" \
+  || bad "ADE 19 json failure keys: $(grep -o '"brake_failure_p[^}]*' "$TMP/out" | head -c 200)"
 expect_exit 1 "ADE 19 without its spread" "$BC" curves "$GCASE" --train "$ADE19" --train-set vehicles[0].brake.friction.cv=0
 grep -q "ade19.json: no gamma braking model.*no friction law has statistics" "$TMP/err" \
   && ok "ADE 19 without cv refused, FILE and reason named" || bad "ADE 19 without cv: $(cat "$TMP/err")"
+
+# brake failures of the train data in the derived curve (docs/margins.md):
+# ADE 19's one brake unit cannot give a curve at M_NVEBCL 99.999999 % with
+# P = 1e-4 (refused, the stratum named); with four units it can
+expect_exit 1 "ADE 19, brake_failure_p 1e-4, one unit" "$BC" curves "$GCASE" --train "$ADE19" --set brake_failure_p=1e-4
+grep -q "ade19.json: no gamma braking model up to 180 km/h: with 1 of the train's 1 brake units failed" "$TMP/err" \
+  && ok "one brake unit with failures: refused, the stratum named" || bad "one unit: $(cat "$TMP/err")"
+expect_exit 0 "ADE 19, brake_failure_p 1e-4, four units" "$BC" curves "$GCASE" --train "$ADE19" --set brake_failure_p=1e-4 \
+  --set 'vehicles[0].brake_units=4' --speeds 50:50:1 --format json
+grep -qF '"brake_failure_p":0.0001,"failure_strata":3' "$TMP/out" \
+  && ok "four units: derived with the failures, 3 strata" || bad "four units: $(grep -o '"brake_failure_p[^}]*' "$TMP/out" | head -c 200)"
 finish
