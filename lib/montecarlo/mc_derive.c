@@ -514,7 +514,7 @@ static int failure_bounds(ctx *c, int level, bc_mc_derivation *info)
         }
     }
     if (rc == 0 && (!(budget > 0.0) || m == 0))
-        rc = -ERANGE; /* nothing left to sample, or no budget: not a curve of this level */
+        rc = -E2BIG; /* the strata too rare to sample fill the target */
     for (int q = 0; q < c->nq; q++)
         acc[q] = 0.0;
     lv->failure_strata = 0;
@@ -775,6 +775,11 @@ const char *bc_mc_derive_strerror(int rc, const bc_train *t, double pf,
         break;
     case -ERANGE:
         why = "too few simulated stops beyond the level to bound it";
+        break;
+    case -E2BIG:
+        why = "the brake failure probability is too large for the level: more than 512 strata "
+              "of failed brake units to sample, or the strata too rare to sample fill the "
+              "level's exceedance";
         break;
     default:
         why = strerror(rc < 0 ? -rc : rc);

@@ -86,7 +86,7 @@ static int strata_from(strata_walk *w, int c, double pp)
 {
     if (c == w->c->n) {
         if (w->n == BC__MC_MAX_STRATA)
-            return -ERANGE;
+            return -E2BIG;
         w->cur.p = pp;
         w->out[w->n++] = w->cur;
         return 0;

@@ -393,7 +393,8 @@ typedef struct bc_mc_derivation {
  * bc_gamma_physics_derive's or a stop's error, -EDOM (a bound is
  * infinite: stops without end within 600 s beyond the level, e.g. a
  * stratum of brake failures that leaves no brake force, failed_stratum),
- * -ERANGE (too few
+ * -E2BIG (brake failures too probable to stratify: more than 512 strata,
+ * or the strata too rare to sample fill the level's target), -ERANGE (too few
  * stops beyond a bound; more trains needed). Cost: for each level about
  * log2(v_max / 10 km/h) + 1 bands of n_importance + stages pilot_runs
  * trains, each simulated from the band's speeds. */

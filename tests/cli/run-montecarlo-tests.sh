@@ -171,4 +171,10 @@ expect_exit 1 "brake_failure_p out of range" "$BC" montecarlo --train "$ADE" --v
   --set brake_failure_p=0.7
 grep -q "brake_failure_p" "$TMP/err" && ok "brake_failure_p range named" || bad "range: $(cat "$TMP/err")"
 
+expect_exit 1 "failures too probable to stratify" "$BC" montecarlo --train "$SRC/sim-feeds/trains/korail-7600-50flat.json" \
+  --v0-kmh 120 --brake emergency --runs 100 --seed 1 --check-curve --confidence 0.99 --check-speeds-kmh 120 \
+  --set 'vehicles[*].brake_units=16' --set brake_failure_p=0.5
+grep -q "korail-7600-50flat.json: the brake failure probability is too large for the level: more than 512 strata" "$TMP/err" \
+  && ok "too many strata: named" || bad "too many strata: $(cat "$TMP/err")"
+
 finish

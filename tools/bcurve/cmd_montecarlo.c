@@ -674,7 +674,7 @@ int bc_cmd_montecarlo(int argc, char **argv)
         bc_mc_params pc = p; /* the check reports no progress */
         pc.progress = NULL;
         rc = bc_mc_check_model(t, &pc, &cp, v0, a.n_check_speeds, c);
-        if (rc == -EDOM || rc == -ENODATA || rc == -ERANGE) {
+        if (rc == -EDOM || rc == -ENODATA || rc == -ERANGE || rc == -E2BIG) {
             char why[400];
             if (rc == -ENODATA)
                 snprintf(why, sizeof why,
