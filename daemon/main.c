@@ -110,6 +110,9 @@ static int parse_args(int argc, char **argv, args *a)
     return 0;
 }
 
+/* systemd's start-up timeout granted to the train file's derivation */
+#define DERIVE_TIMEOUT_US 300000000u
+
 /* The train file's physics-derived gamma model replaces the scenario's
  * braking description (docs/gamma-physics.md, lib/montecarlo/train_model.h), at
  * the configured level or M_NVEBCL. The derivation's seed is fixed: the
@@ -136,6 +139,12 @@ static int apply_train_file(const char *config_path, const bc_daemon_config *cfg
     else
         snprintf(level_name, sizeof level_name, "%s: national_values.M_NVEBCL", cfg->scenario_path);
     const bc_gamma_train_model_names names = {cfg->train_file_path, cfg->scenario_path, level_name};
+    /* seconds of simulated stops (more with brake failures to stratify,
+     * docs/margins.md): systemd's start timeout is extended for them */
+    char status[BC_NOTIFY_STATUS_MAX + 1];
+    snprintf(status, sizeof status, "deriving the braking model of %.200s", cfg->train_file_path);
+    if (bc_notify_extend_timeout(DERIVE_TIMEOUT_US, status) == -EINVAL)
+        bc_notify_extend_timeout(DERIVE_TIMEOUT_US, NULL); /* a path with a newline */
     rc = bc_gamma_train_model_replace(t,
                                       configured ? cfg->confidence_level_pct : sc->nv.m_nvebcl_pct,
                                       &names, &sc->train, g, err, sizeof err);

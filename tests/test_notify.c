@@ -95,6 +95,13 @@ static void messages_arrive_at_a_path_socket(void **state)
     expect_datagram(&l, "WATCHDOG=1");
     assert_int_equal(bc_notify_stopping(), 1);
     expect_datagram(&l, "STOPPING=1");
+    assert_int_equal(bc_notify_extend_timeout(120000000u, "deriving"), 1);
+    expect_datagram(&l, "EXTEND_TIMEOUT_USEC=120000000\nSTATUS=deriving");
+    assert_int_equal(bc_notify_extend_timeout(5u, NULL), 1);
+    expect_datagram(&l, "EXTEND_TIMEOUT_USEC=5");
+    assert_int_equal(bc_notify_extend_timeout(0, NULL), -EINVAL);
+    assert_int_equal(bc_notify_extend_timeout(1, "two\nlines"), -EINVAL);
+    nothing_pending(&l);
     assert_int_equal(bc_notify_send("READY=1\nSTATUS=up"), 1);
     expect_datagram(&l, "READY=1\nSTATUS=up");
 

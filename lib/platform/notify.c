@@ -6,6 +6,7 @@
 #include <errno.h>
 #include <stddef.h>
 #include <stdlib.h>
+#include <stdio.h>
 #include <string.h>
 #include <sys/socket.h>
 #include <sys/un.h>
@@ -81,6 +82,18 @@ int bc_notify_status(const char *text)
         return -EINVAL;
     memcpy(buf, "STATUS=", 7);
     memcpy(buf + 7, text, len + 1);
+    return bc_notify_send(buf);
+}
+
+int bc_notify_extend_timeout(uint64_t usec, const char *status)
+{
+    char buf[64 + sizeof "\nSTATUS=" + BC_NOTIFY_STATUS_MAX];
+    const size_t len = status ? strlen(status) : 0;
+    if (usec == 0 || len > BC_NOTIFY_STATUS_MAX || (status && memchr(status, '\n', len)))
+        return -EINVAL;
+    int n = snprintf(buf, sizeof buf, "EXTEND_TIMEOUT_USEC=%llu", (unsigned long long)usec);
+    if (status)
+        snprintf(buf + n, sizeof buf - (size_t)n, "\nSTATUS=%s", status);
     return bc_notify_send(buf);
 }
 

@@ -32,6 +32,11 @@ int bc_notify_ready(void);
 int bc_notify_status(const char *text);
 int bc_notify_watchdog(void);
 int bc_notify_stopping(void);
+/* "EXTEND_TIMEOUT_USEC=usec" (systemd >= 236: the start-up, or stop,
+ * timeout is extended to usec from now), with "STATUS=status" when status
+ * is not NULL: a long preparation step. -EINVAL for usec 0 or a status as
+ * bc_notify_status refuses. */
+int bc_notify_extend_timeout(uint64_t usec, const char *status);
 
 /* Parse the watchdog request (sd_watchdog_enabled(3)): usec_text is
  * $WATCHDOG_USEC, pid_text $WATCHDOG_PID (may be NULL), self_pid the

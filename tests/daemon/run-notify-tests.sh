@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # sd_notify from brakecurved (docs/daemon.md): with its own NOTIFY_SOCKET the
-# daemon sends READY=1, then WATCHDOG=1 at half of WATCHDOG_USEC while its
+# daemon sends EXTEND_TIMEOUT_USEC before its train file's derivation,
+# READY=1, then WATCHDOG=1 at half of WATCHDOG_USEC while its
 # loop advances, and none while the loop is stalled (SIGSTOP for 1 s).
 # Usage: run-notify-tests.sh BRAKECURVED SOURCE_DIR
 set -u
@@ -45,8 +46,12 @@ wait "$daemon"
 rc=$?
 wait "$listener"
 [ "$rc" -eq 0 ] && ok "daemon ran (exit 0)" || bad "daemon exit $rc: $(cat "$TMP/err")"
-first=$(grep -v '^[0-9.]* STATUS=' "$TMP/messages" | head -n 1 | cut -d' ' -f2)
-[ "$first" = "READY=1" ] && ok "READY=1 first" || bad "first message: $first"
+# the train file's derivation first extends the start timeout, then READY=1
+first=$(grep -v '^[0-9.]* STATUS=' "$TMP/messages" | head -n 2 | cut -d' ' -f2 | tr '\n' ' ')
+[ "$first" = "EXTEND_TIMEOUT_USEC=300000000 READY=1 " ] && ok "EXTEND_TIMEOUT_USEC (the derivation), then READY=1" \
+  || bad "first messages: $first"
+grep -q ' STATUS=deriving the braking model of .*korail-7600-20flat.json' "$TMP/messages" \
+  && ok "STATUS names the derivation" || bad "no derivation STATUS: $(head -3 "$TMP/messages")"
 grep -q ' STATUS=supervising train demo' "$TMP/messages" && ok "STATUS sent" || bad "no STATUS"
 grep -q ' STOPPING=1' "$TMP/messages" && ok "STOPPING=1 at the end" || bad "no STOPPING"
 n=$(grep -c ' WATCHDOG=1' "$TMP/messages")
