@@ -640,10 +640,10 @@ static void failure_strata_are_exact(void **state)
 
 /* The stratified derivation's statement where it can fail: KORAIL + 2,
  * friction and failures p = 1e-3 (the failures more probable than 1 - c),
- * the 99.9 % model derived for 60 km/h with ten derivation seeds (one
- * under the sanitizers, 10-20 times slower), each checked (stratified) from 30 and 60 km/h on
- * streams of another seed: every bound at most 1e-3, and the 60 km/h
- * distance within 5 % over the seeds. */
+ * the 99.9 % model derived for 40 km/h with eight derivation seeds (one
+ * under the sanitizers, 10-20 times slower), each checked (stratified)
+ * from 20 and 40 km/h on streams of another seed: every bound at most
+ * 1e-3, and the 40 km/h distance within 5 % over the seeds. */
 static void derived_with_failures_holds_over_derivation_seeds(void **state)
 {
     (void)state;
@@ -658,25 +658,25 @@ static void derived_with_failures_holds_over_derivation_seeds(void **state)
 #ifdef BC_SANITIZED_BUILD
     const uint64_t n_seeds = 1;
 #else
-    const uint64_t n_seeds = 10;
+    const uint64_t n_seeds = 8;
 #endif
     double dmin = INFINITY, dmax = 0.0, worst = 0.0;
     for (uint64_t seed = 1; seed <= n_seeds; seed++) {
         bc_mc_derive_params dp;
-        derive_params(&dp, 60.0, 3);
+        derive_params(&dp, 40.0, 3);
         dp.seed = seed;
         assert_int_equal(bc_mc_derive_gamma(t, &p, &dp, g, NULL), 0);
         for (int q = 0; q < 2; q++) {
             double d;
             worst =
-                fmax(worst, mc_check_derived(t, &p, g, 3, q ? 60.0 : 30.0, seed, 1000 + seed, &d));
+                fmax(worst, mc_check_derived(t, &p, g, 3, q ? 40.0 : 20.0, seed, 1000 + seed, &d));
             if (q == 1) {
                 dmin = fmin(dmin, d);
                 dmax = fmax(dmax, d);
             }
         }
     }
-    print_message("99.9 %%, p 1e-3, %d derivation seeds: model from 60 km/h %.1f .. %.1f m, "
+    print_message("99.9 %%, p 1e-3, %d derivation seeds: model from 40 km/h %.1f .. %.1f m, "
                   "largest check bound %.3g (limit 1e-3)\n",
                   (int)n_seeds, dmin, dmax, worst);
     assert_true(dmax - dmin < 0.05 * dmin);

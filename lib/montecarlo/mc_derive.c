@@ -518,9 +518,23 @@ static int failure_bounds(ctx *c, int level, bc_mc_derivation *info)
     for (int q = 0; q < c->nq; q++)
         acc[q] = 0.0;
     lv->failure_strata = 0;
-    for (int j = 0; j < ns && rc == 0; j++) {
-        if (state[j] != 2)
-            continue;
+    /* the least probable strata first: the loosest targets (plain samples,
+     * quick), where a stratum without finite stops refuses the level early;
+     * each stratum's streams are its own, so the order changes nothing else */
+    int *ord = malloc(((size_t)ns + 1) * sizeof *ord), no = 0;
+    if (!ord && rc == 0)
+        rc = -ENOMEM;
+    for (int j = 0; j < ns && ord; j++)
+        if (state[j] == 2)
+            ord[no++] = j;
+    for (int a = 1; a < no; a++) /* insertion sort by increasing probability */
+        for (int b = a; b > 0 && st[ord[b]].p < st[ord[b - 1]].p; b--) {
+            const int tmp = ord[b];
+            ord[b] = ord[b - 1];
+            ord[b - 1] = tmp;
+        }
+    for (int o = 0; o < no && rc == 0; o++) {
+        const int j = ord[o];
         c->fixed = &st[j];
         c->target_p = budget / m / st[j].p;
         c->salt = j ? UINT64_C(0x94d049bb133111eb) * (uint64_t)(unsigned)j : 0;
@@ -545,6 +559,7 @@ static int failure_bounds(ctx *c, int level, bc_mc_derivation *info)
             acc[q] = fmax(acc[q], info->bound_m[level][q]);
         lv->failure_strata++;
     }
+    free(ord);
     c->keep_j = -1;
     /* the combined bound from the strata's samples; where those cannot
      * meet the budget, the largest of the strata's own bounds */

@@ -15,7 +15,8 @@ command -v python3 > /dev/null || { echo "SKIP: python3 is needed to listen on t
 
 awk '{ t = substr($1, 2, 17) + 0; if (t < 1700000006.0) print }' "$DEMO/demo.candump" > "$TMP/short.candump"
 # the listener: one line "elapsed_s message" per datagram, until no message for
-# 3 s after the first (the daemon's start-up may take long in sanitizer builds)
+# 3 s after READY=1 (the daemon's start-up, its derivation of the train file's
+# model, may take long in sanitizer builds: 60 s before)
 python3 - "$TMP/notify" > "$TMP/messages" << 'PY' &
 import socket, sys, time
 s = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM)
@@ -27,7 +28,8 @@ while True:
         m = s.recv(4096).decode()
     except socket.timeout:
         break
-    s.settimeout(3.0)
+    if "READY=1" in m.splitlines():
+        s.settimeout(3.0)
     for line in m.splitlines():
         print("%.3f %s" % (time.monotonic() - t0, line), flush=True)
 PY
