@@ -472,10 +472,13 @@ static int combined_bound(ctx *c, int q, int ns, const int *sampled, const int *
  * exceed wholly (counted as exceeded, its unused share given to the
  * others); each other stratum is sampled on its own (plain with the
  * Clopper-Pearson bound when t_j >= BC_MC_DERIVE_PLAIN_MIN_P, else by
- * importance sampling per band as importance_bounds), and the level's
- * bound is the largest of the strata's bounds at their t_j: at that
- * distance the sum of P(S_j) times each stratum's one-sided bound plus the
- * exceeded share is at most target_p. Streams: the failure-free stratum
+ * importance sampling per band as importance_bounds; its own bound at t_j
+ * must pass bounds()' criteria), and the level's bound at each speed is
+ * the smallest distance x whose combined bound, the sum of P(S_j) times
+ * each stratum's one-sided bound on P(stop > x | S_j) from its sample
+ * (combined_bound), plus the exceeded share, is at most target_p (where
+ * the samples cannot meet it, the largest of the strata's own bounds, at
+ * which the sum is at most target_p by construction). Streams: the failure-free stratum
  * those of the level without failures, stratum j > 0 its own. A stratum
  * whose bound is infinite (every unit failed, or stops without end) fails
  * with -EDOM (failed_stratum, failed_stratum_p). */
