@@ -477,8 +477,8 @@ static int combined_bound(ctx *c, int q, int ns, const int *sampled, const int *
  * the smallest distance x whose combined bound, the sum of P(S_j) times
  * each stratum's one-sided bound on P(stop > x | S_j) from its sample
  * (combined_bound), plus the exceeded share, is at most target_p (where
- * the samples cannot meet it, the largest of the strata's own bounds, at
- * which the sum is at most target_p by construction). Streams: the failure-free stratum
+ * the samples cannot meet it, the largest of the strata's own bounds at
+ * their t_j, whose shares sum to target_p). Streams: the failure-free stratum
  * those of the level without failures, stratum j > 0 its own. A stratum
  * whose bound is infinite (every unit failed, or stops without end) fails
  * with -EDOM (failed_stratum, failed_stratum_p). */
