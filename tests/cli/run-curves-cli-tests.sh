@@ -277,12 +277,13 @@ grep -q "ade19.json: no gamma braking model.*no friction law has statistics" "$T
 # brake failures of the train data in the derived curve (docs/margins.md):
 # ADE 19's one brake unit cannot give a curve at M_NVEBCL 99.999999 % with
 # P = 1e-4 (refused, the stratum named); with four units it gives a curve
-# (at 99.9 % here, to keep the test short: the failure-free stratum and the
-# one of one failed unit, 4e-4, sampled)
+# (at 99.9 % and up to ADE 19's 80 km/h here, to keep the test short: the
+# failure-free stratum and the one of one failed unit, 4e-4, sampled)
 expect_exit 1 "ADE 19, brake_failure_p 1e-4, one unit" "$BC" curves "$GCASE" --train "$ADE19" --set brake_failure_p=1e-4
 grep -q "ade19.json: no gamma braking model up to 180 km/h: with 1 of the train's 1 brake units failed" "$TMP/err" \
   && ok "one brake unit with failures: refused, the stratum named" || bad "one unit: $(cat "$TMP/err")"
-expect_exit 0 "ADE 19, brake_failure_p 1e-4, four units" "$BC" curves "$GCASE" --train "$ADE19" --set brake_failure_p=1e-4 --confidence 0.999 \
+sed -e 's/"max_speed_kmh": 180.0/"max_speed_kmh": 80.0/' "$GCASE" > "$TMP/v80.json"
+expect_exit 0 "ADE 19, brake_failure_p 1e-4, four units" "$BC" curves "$TMP/v80.json" --train "$ADE19" --set brake_failure_p=1e-4 --confidence 0.999 \
   --set 'vehicles[0].brake_units=4' --speeds 50:50:1 --format json
 grep -qF '"brake_failure_p":0.0001,"failure_strata":2' "$TMP/out" \
   && ok "four units: derived with the failures, 2 strata" || bad "four units: $(grep -o '"brake_failure_p[^}]*' "$TMP/out" | head -c 200)"
