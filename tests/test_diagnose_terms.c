@@ -46,6 +46,18 @@ static void read_train(const char **set, size_t n, bc_train *t)
     assert_int_equal(rc, 0);
 }
 
+/* A shape of -0.1 at every knot is the constant friction loss 0.1:
+ * friction_fade's stops from 30 to 120 km/h, within 1e-9 m. */
+static void expect_flat_shape_is_a_fade(const bc_train *flat)
+{
+    static bc_train faded;
+    const char *f[] = {"effects.friction_fade.loss=0.1"};
+    read_train(f, 1, &faded);
+    for (double v0 = 30; v0 <= 120; v0 += 30)
+        assert_near(stop_m(flat, BC_BRAKE_EMERGENCY, v0, NULL),
+                    stop_m(&faded, BC_BRAKE_EMERGENCY, v0, NULL), 1e-9);
+}
+
 static void davis_correction_is_running_resistance(void **state)
 {
     (void)state;
@@ -137,7 +149,7 @@ static void an_adhesion_shape_lowers_the_adhesion_limit(void **state)
 static void a_pressure_shape_acts_at_its_pressures_only(void **state)
 {
     (void)state;
-    static bc_train base, flat, faded, hi;
+    static bc_train base, flat, hi;
     read_train(NULL, 0, &base);
     static const char *const pk[9] = {"0", "0_5", "1", "1_5", "2", "2_5", "3", "3_5", "4"};
     const char *s[9];
@@ -147,11 +159,7 @@ static void a_pressure_shape_acts_at_its_pressures_only(void **state)
         s[k] = buf[k];
     }
     read_train(s, 9, &flat);
-    const char *f[] = {"effects.friction_fade.loss=0.1"};
-    read_train(f, 1, &faded);
-    for (double v0 = 30; v0 <= 120; v0 += 30)
-        assert_near(stop_m(&flat, BC_BRAKE_EMERGENCY, v0, NULL),
-                    stop_m(&faded, BC_BRAKE_EMERGENCY, v0, NULL), 1e-9);
+    expect_flat_shape_is_a_fade(&flat);
     const char *h[] = {"effects.friction_pressure_shape.d_2_5_bar=-0.1",
                        "effects.friction_pressure_shape.d_3_bar=-0.2",
                        "effects.friction_pressure_shape.d_3_5_bar=-0.2",
@@ -183,7 +191,7 @@ static void a_pressure_shape_acts_at_its_pressures_only(void **state)
 static void an_energy_shape_fades_with_the_dissipated_energy(void **state)
 {
     (void)state;
-    static bc_train base, flat, faded, late;
+    static bc_train base, flat, late;
     read_train(NULL, 0, &base);
     const char *s[9];
     char buf[9][80];
@@ -193,11 +201,7 @@ static void an_energy_shape_fades_with_the_dissipated_energy(void **state)
         s[k] = buf[k];
     }
     read_train(s, 9, &flat);
-    const char *f[] = {"effects.friction_fade.loss=0.1"};
-    read_train(f, 1, &faded);
-    for (double v0 = 30; v0 <= 120; v0 += 30)
-        assert_near(stop_m(&flat, BC_BRAKE_EMERGENCY, v0, NULL),
-                    stop_m(&faded, BC_BRAKE_EMERGENCY, v0, NULL), 1e-9);
+    expect_flat_shape_is_a_fade(&flat);
     const char *l[] = {"effects.friction_energy_shape.d_200_j_per_kg=-0.2",
                        "effects.friction_energy_shape.d_300_j_per_kg=-0.3",
                        "effects.friction_energy_shape.d_400_j_per_kg=-0.3",

@@ -552,7 +552,8 @@ static void no_finite_curve_names_the_failed_stratum(void **state)
     assert_int_equal(bc_mc_derive_gamma(t, &p, &dp, g, info), -EDOM);
     assert_int_equal(info->failed_stratum, 1);
     char why[400];
-    bc_mc_derive_strerror(-EDOM, t, p.brake_failure_p, info, why, sizeof why);
+    bc_mc_derive_strerror(-EDOM, t, p.brake_failure_p, info->failed_stratum, info->failed_stratum_p,
+                          why, sizeof why);
     print_message("%s\n", why);
     assert_non_null(strstr(why, "with 1 of the train's 1 brake units failed"));
     assert_non_null(strstr(why, "no brake force is left"));

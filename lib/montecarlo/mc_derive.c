@@ -759,10 +759,10 @@ int bc_mc_deployed_model(const bc_train *t, double v_max_mps, int level, int n_t
     return bc_mc_derive_gamma(t, &p, &dp, ret_model, ret_info);
 }
 
-const char *bc_mc_derive_strerror(int rc, const bc_train *t, double pf,
-                                  const bc_mc_derivation *info, char *buf, size_t n)
+const char *bc_mc_derive_strerror(int rc, const bc_train *t, double pf, int failed_stratum,
+                                  double failed_stratum_p, char *buf, size_t n)
 {
-    const int k = info && rc == -EDOM ? info->failed_stratum : -1;
+    const int k = rc == -EDOM ? failed_stratum : -1;
     if (k >= 0 && t) {
         const int nu = bc__mc_n_units(t);
         snprintf(buf, n,
@@ -770,7 +770,7 @@ const char *bc_mc_derive_strerror(int rc, const bc_train *t, double pf,
                  "demand: %.3g for this stratum) the stops have no finite bound at the level "
                  "(%s): no finite curve can hold it; give the vehicles their independent "
                  "brake_units (docs/train-file.md), a lower brake_failure_p or a lower level",
-                 k, nu, pf, info->failed_stratum_p,
+                 k, nu, pf, failed_stratum_p,
                  k == nu ? "no brake force is left" : "stops without end within 600 s");
         return buf;
     }

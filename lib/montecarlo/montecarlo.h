@@ -412,11 +412,13 @@ int bc_mc_deployed_model(const bc_train *t, double v_max_mps, int level, int n_t
                          bc_gamma_physics *ret_model, bc_mc_derivation *ret_info);
 
 /* A sentence naming why bc_mc_derive_gamma (or bc_mc_deployed_model) of
- * train t with brake failure probability pf failed with rc; info (may be
- * NULL) its diagnostics (failed_stratum: the stratum of failed brake
- * units behind -EDOM). Written into buf (n bytes), returned. */
-const char *bc_mc_derive_strerror(int rc, const bc_train *t, double pf,
-                                  const bc_mc_derivation *info, char *buf, size_t n);
+ * train t with brake failure probability pf failed with rc; for -EDOM
+ * with brake failures, failed_stratum (>= 0) and failed_stratum_p are the
+ * failed units and the probability of the stratum behind it
+ * (bc_mc_derivation's fields; -1: another cause). Written into buf (n
+ * bytes), returned. */
+const char *bc_mc_derive_strerror(int rc, const bc_train *t, double pf, int failed_stratum,
+                                  double failed_stratum_p, char *buf, size_t n);
 
 /* The check of the deployed model over the train's speed range: the model
  * of bc_mc_deployed_model for v_max = cp->curve_v_max_mps (0: the train's

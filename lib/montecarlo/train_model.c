@@ -67,7 +67,8 @@ int bc_gamma_train_model_replace(const bc_train *t, double level_pct,
         g->derivation = info->level[level];
     char why[400] = "";
     if (rc < 0)
-        bc_mc_derive_strerror(rc, t, t->brake_failure_p, info, why, sizeof why);
+        bc_mc_derive_strerror(rc, t, t->brake_failure_p, info ? info->failed_stratum : -1,
+                              info ? info->failed_stratum_p : 0.0, why, sizeof why);
     free(info);
     if (rc == 0) {
         g->params = p;
@@ -77,7 +78,7 @@ int bc_gamma_train_model_replace(const bc_train *t, double level_pct,
         g->brake_failure_p = t->brake_failure_p;
         rc = bc_gamma_physics_apply(&g->model, level, t->length_m, tr);
         if (rc < 0)
-            bc_mc_derive_strerror(rc, t, t->brake_failure_p, NULL, why, sizeof why);
+            bc_mc_derive_strerror(rc, t, t->brake_failure_p, -1, 0.0, why, sizeof why);
     }
     if (rc < 0) {
         snprintf(err, errlen, "%s: no gamma braking model up to %g km/h: %s", names->train,

@@ -682,11 +682,8 @@ int bc_cmd_montecarlo(int argc, char **argv)
                          "derived curve would state no friction margin; give the law a spread "
                          "(docs/train-file.md)");
             else
-                bc_mc_derive_strerror(
-                    rc, t, t->brake_failure_p,
-                    &(bc_mc_derivation){.failed_stratum = c->derive_failed_stratum,
-                                        .failed_stratum_p = c->derive_failed_stratum_p},
-                    why, sizeof why);
+                bc_mc_derive_strerror(rc, t, t->brake_failure_p, c->derive_failed_stratum,
+                                      c->derive_failed_stratum_p, why, sizeof why);
             bc_progress_end(&prog);
             bc_args_error(CMD, "%s: %s", a.train_path, why);
             goto out;
